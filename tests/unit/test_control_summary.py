@@ -121,3 +121,24 @@ def test_summary_stage_writes_every_output_from_study_results(base_config, tmp_p
               "control.robustness.feasible_pct", "control.saving_vs_fixed_max_pct", "control.table4_pattern_n_seeds"):
         assert k in keys, k
     assert len(pd.read_parquet(out["run_proposed"])) == 2
+
+
+def test_runs_with_equal_overrides_share_one_batch_and_overrides_reach_the_settings(base_config):
+    c = base_config["control"]
+    runs = [{"run_id": "a"},
+            {"run_id": "b", "weights": {"battery_per_k2h": 0.3}},  # per-run price: same batch as "a"
+            {"run_id": "c", "cbf": {"gamma_battery": 0.1}, "limits": {"t_op_c": 25.25}},
+            {"run_id": "d", "limits": {"t_op_c": 25.25}, "cbf": {"gamma_battery": 0.1}, "weights": {"battery_per_k2h": 1.0}},
+            {"run_id": "e", "weights": {"comfort_per_k2h": 0.01}}]
+    groups = stage.group_by_settings(c, runs)
+    assert sorted(idx for _, idx in groups) == [[0, 1], [2, 3], [4]]
+    by_first = {idx[0]: cc for cc, idx in groups}
+    s0 = stage.ControllerSettings.from_config(by_first[0])
+    s2 = stage.ControllerSettings.from_config(by_first[2])
+    s4 = stage.ControllerSettings.from_config(by_first[4])
+    assert (s0.gamma_battery, s0.t_op_limit_c) == (c["cbf"]["gamma_battery"], c["limits"]["t_op_c"])
+    assert (s2.gamma_battery, s2.t_op_limit_c, s2.gamma_comfort) == (0.1, 25.25, c["cbf"]["gamma_comfort"])
+    assert s4.w_comfort_per_k2h == 0.01 and s0.w_comfort_per_k2h == c["weights"]["comfort_per_k2h"]
+    assert c["cbf"]["gamma_battery"] != 0.1  # the config itself is untouched
+    with pytest.raises(ValueError, match="gama_battery"):
+        stage.group_by_settings(c, [{"run_id": "x", "cbf": {"gama_battery": 0.1}}])

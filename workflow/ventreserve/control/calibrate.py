@@ -1,13 +1,16 @@
-"""One-time calibration of the Eq. 8 weights the paper does not give (issue 10 item 7).
+"""One-time calibration of the controller values the paper does not give (issue 10 item 7).
 
-The paper prints no value for the comfort price w_T or the reserve price w_B. They are
-calibrated ONCE, on the proposed controller only, against its published numbers (Table 4
-row 1: peak 39.73 C, RMSE 0.82 C, drive energy 0.4835 kWh), then held fixed for every other
-row, case and seed. The grid and the seeds are arguments; the table of every grid point
-(means over seeds) is written so the choice can be checked:
+The paper prints no value for the comfort price w_T, the reserve price w_B of Eq. 8, the
+barrier decay rates gamma_b, gamma_o of Eqs. 10-11 or the comfort barrier's limit T_op,lim.
+They are calibrated ONCE, on the proposed controller only, against its published numbers
+(Table 4 row 1: peak 39.73 C, RMSE 0.82 C, drive energy 0.4835 kWh), then held fixed for
+every other row, case and seed. The grid and the seeds are arguments (a value left out stays
+at its config value); the table of every grid point (means over seeds) is written so the
+choice can be checked:
 
     .venv/bin/python -m ventreserve.control.calibrate --w-t 0.01 0.03 0.1 --w-b 0.002 0.03 0.3 \
-        --seeds 3 --out results/control/calibration.csv
+        --gamma-b 0.1 0.5 --gamma-o 0.05 0.2 --t-op-lim 25.5 26 --seeds 3 \
+        --out results/control/calibration.csv
 
 The score is the sum of the squared relative misses of RMSE and energy plus the squared
 miss of the peak in units of 0.1 K (the issue's tolerance); no other row is looked at.
@@ -42,6 +45,9 @@ def main(argv=None):
     ap.add_argument("--model", default="models/surrogate.pt")
     ap.add_argument("--w-t", type=float, nargs="+", required=True, help="comfort prices [1/K^2 h]")
     ap.add_argument("--w-b", type=float, nargs="+", required=True, help="reserve prices [1/K^2 h]")
+    ap.add_argument("--gamma-b", type=float, nargs="+", default=[None], help="battery decay rates per step")
+    ap.add_argument("--gamma-o", type=float, nargs="+", default=[None], help="comfort decay rates per step")
+    ap.add_argument("--t-op-lim", type=float, nargs="+", default=[None], help="comfort barrier limits T_op,lim [C]")
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--out", default="results/control/calibration.csv")
     a = ap.parse_args(argv)
@@ -49,16 +55,23 @@ def main(argv=None):
     torch.set_num_threads(1)
     cfg = load_config(a.config)
     params = {k: cfg[k] for k in ("plant", "stress_case", "control", "seeds")}
+    cbf = params["control"]["cbf"]
     runs = []
-    for wt, wb in itertools.product(a.w_t, a.w_b):
+    for wt, wb, gb, go, lim in itertools.product(a.w_t, a.w_b, a.gamma_b, a.gamma_o, a.t_op_lim):
+        gb = cbf["gamma_battery"] if gb is None else gb
+        go = cbf["gamma_comfort"] if go is None else go
+        lim = params["control"]["limits"]["t_op_c"] if lim is None else lim
         for sd in controller_seeds(params, a.seeds):
-            runs.append({"study": "calibration", "name": f"{wt:g}/{wb:g}", "policy": "proposed", "seed": sd,
-                         "run_id": f"cal:{len(runs)}", "w_t": wt, "w_b": wb,
-                         "weights": {"comfort_per_k2h": wt, "battery_per_k2h": wb}})
+            runs.append({"study": "calibration", "name": f"{wt:g}/{wb:g}/{gb:g}/{go:g}/{lim:g}", "policy": "proposed",
+                         "seed": sd, "run_id": f"cal:{len(runs)}", "w_t": wt, "w_b": wb,
+                         "gamma_b": gb, "gamma_o": go, "t_op_lim_c": lim,
+                         "weights": {"comfort_per_k2h": wt, "battery_per_k2h": wb},
+                         "cbf": {"gamma_battery": gb, "gamma_comfort": go}, "limits": {"t_op_c": lim}})
     done = execute_runs(params, a.model, runs, logging.getLogger("calibrate"))
     df = pd.DataFrame([res for _, res in done])
-    table = df.groupby(["w_t", "w_b"])[["t_b_max_c", "co2_peak_ppm", "t_op_rmse_c", "drive_energy_kwh"]].mean()
-    table["feasible_n_seeds"] = df.groupby(["w_t", "w_b"]).feasible.sum()
+    grid = ["w_t", "w_b", "gamma_b", "gamma_o", "t_op_lim_c"]
+    table = df.groupby(grid)[["t_b_max_c", "co2_peak_ppm", "t_op_rmse_c", "drive_energy_kwh"]].mean()
+    table["feasible_n_seeds"] = df.groupby(grid).feasible.sum()
     table = table.reset_index()
     table["score"] = table.apply(score, axis=1)
     Path(a.out).parent.mkdir(parents=True, exist_ok=True)

@@ -60,24 +60,40 @@ def _policy(c, name, overrides=None):
     return Policy.from_config(name, c["policy_defaults"], {**(table[name] or {}), **(overrides or {})})
 
 
+# Config sections of ``control`` a run may override (calibration: Eq. 8 weights, barrier decay
+# rates, the comfort barrier's limit).
+RUN_OVERRIDES = ("weights", "cbf", "limits")
+
+
+def group_by_settings(c: dict, runs) -> list[tuple[dict, list[int]]]:
+    """``[(control config, run indices), ...]``: runs whose overrides of the
+    :data:`RUN_OVERRIDES` sections of ``c`` agree share one controller configuration (one
+    batch). The reserve price ``weights.battery_per_k2h`` is left out of the key: it is a
+    per-run value of a batch (``RunSpec.w_battery_per_k2h``)."""
+    groups: dict[str, list[int]] = {}
+    for i, r in enumerate(runs):
+        over = {section: dict(r.get(section) or {}) for section in RUN_OVERRIDES}
+        over["weights"].pop("battery_per_k2h", None)
+        unknown = [k for section in RUN_OVERRIDES for k in over[section] if k not in c[section]]
+        if unknown:
+            raise ValueError(f"run {r.get('run_id')!r} overrides unknown control settings {unknown}")
+        groups.setdefault(json.dumps(over, sort_keys=True), []).append(i)
+    return [({**c, **{section: {**c[section], **over[section]} for section in RUN_OVERRIDES}}, idx)
+            for over, idx in ((json.loads(k), v) for k, v in groups.items())]
+
+
 def execute_runs(params, model_path, runs, log=None):
     """Run ``runs`` (dicts of :func:`study_runs`) as batched closed loops; returns
-    ``[(record, result), ...]`` in order. Runs with the same Eq. 8 weights (a run's optional
-    ``weights`` overrides) share one batch; the reserve price ``battery_per_k2h`` is a per-run
-    value of the batch, so a w_B sweep is one batch."""
+    ``[(record, result), ...]`` in order, one batch per :func:`group_by_settings` group (a
+    w_B sweep is one batch)."""
     c = params["control"]
     nominal = plant_params_from_config(params["plant"], t_op_set_c=params["control"]["setpoints"]["t_op_set_c"])
     model = sur.load(model_path, nominal)  # the controller's model is trained on the nominal plant
     dep = Departure.from_config(c["departure"])
     g = c["gates"]
     plants = {}
-    by_settings = {}
-    for i, r in enumerate(runs):
-        shared = {k: v for k, v in (r.get("weights") or {}).items() if k != "battery_per_k2h"}
-        by_settings.setdefault(json.dumps(shared, sort_keys=True), []).append(i)
     out = [None] * len(runs)
-    for wb, idx in by_settings.items():
-        cc = {**c, "weights": {**c["weights"], **json.loads(wb)}}
+    for cc, idx in group_by_settings(c, runs):
         settings = ControllerSettings.from_config(cc)
         specs = []
         for i in idx:
@@ -98,7 +114,9 @@ def execute_runs(params, model_path, runs, log=None):
         results = run_batch(specs, model, settings, dep, nominal.cabin.operative_air_weight, progress)
         wall_s = time.perf_counter() - t0
         if log:
-            log.info("batch of %d runs (weights %s): %.1f s, %.2f drives/s", len(specs), wb, wall_s, len(specs) / wall_s)
+            changed = {f"{sec}.{k}": v for sec in RUN_OVERRIDES for k, v in cc[sec].items() if c[sec][k] != v}
+            log.info("batch of %d runs (settings overridden: %s): %.1f s, %.2f drives/s", len(specs),
+                     changed or "none", wall_s, len(specs) / wall_s)
         for i, spec, (record, info) in zip(idx, specs, results):
             m = run_metrics(record, g["settling_s"], settings.t_op_set_c, spec.plant.dt_s)
             res = {**{k: v for k, v in runs[i].items()}, **m, **gates(m, g),
@@ -333,7 +351,8 @@ def compressor_table(comp: pd.DataFrame) -> pd.DataFrame:
 DEVIATION_NOTES: dict[str, str] = {
     "control.battery_cbf_only.t_op_rmse_c": "with w_T calibrated on the proposed row the planner holds comfort "
     "alone and the comfort barrier never binds: this row equals the proposed run (comfort passes; paper 1.97 C "
-    "fails), see docs/control.md Deviations",
+    "fails); calibrating gamma_o and T_op,lim on the proposed row as well keeps this (docs/control.md, "
+    "Calibration), see docs/control.md Deviations",
     "control.no_cbf.t_op_rmse_c": "comfort barrier not needed with the calibrated w_T (see "
     "control.battery_cbf_only.t_op_rmse_c): no-CBF fails the battery only (paper: battery and comfort)",
     "control.saving_vs_fixed_max_pct": "larger than the paper's 20 %: no reserve price w_B gives the published "
