@@ -129,9 +129,10 @@ def test_runs_with_equal_overrides_share_one_batch_and_overrides_reach_the_setti
             {"run_id": "b", "weights": {"battery_per_k2h": 0.3}},  # per-run price: same batch as "a"
             {"run_id": "c", "cbf": {"gamma_battery": 0.1}, "limits": {"t_op_c": 25.25}},
             {"run_id": "d", "limits": {"t_op_c": 25.25}, "cbf": {"gamma_battery": 0.1}, "weights": {"battery_per_k2h": 1.0}},
-            {"run_id": "e", "weights": {"comfort_per_k2h": 0.01}}]
+            {"run_id": "e", "weights": {"comfort_per_k2h": 0.01}},
+            {"run_id": "f", "mpc": {"population": 64, "elites": 6}}]
     groups = stage.group_by_settings(c, runs)
-    assert sorted(idx for _, idx in groups) == [[0, 1], [2, 3], [4]]
+    assert sorted(idx for _, idx in groups) == [[0, 1], [2, 3], [4], [5]]
     by_first = {idx[0]: cc for cc, idx in groups}
     s0 = stage.ControllerSettings.from_config(by_first[0])
     s2 = stage.ControllerSettings.from_config(by_first[2])
@@ -139,6 +140,9 @@ def test_runs_with_equal_overrides_share_one_batch_and_overrides_reach_the_setti
     assert (s0.gamma_battery, s0.t_op_limit_c) == (c["cbf"]["gamma_battery"], c["limits"]["t_op_c"])
     assert (s2.gamma_battery, s2.t_op_limit_c, s2.gamma_comfort) == (0.1, 25.25, c["cbf"]["gamma_comfort"])
     assert s4.w_comfort_per_k2h == 0.01 and s0.w_comfort_per_k2h == c["weights"]["comfort_per_k2h"]
+    s5 = stage.ControllerSettings.from_config(by_first[5])
+    assert (s5.cem.population, s5.cem.elites, s5.cem.iterations) == (64, 6, c["mpc"]["iterations"])
+    assert s0.cem.population == c["mpc"]["population"]
     assert c["cbf"]["gamma_battery"] != 0.1  # the config itself is untouched
     with pytest.raises(ValueError, match="gama_battery"):
         stage.group_by_settings(c, [{"run_id": "x", "cbf": {"gama_battery": 0.1}}])

@@ -39,6 +39,15 @@ def score(row) -> float:
             + ((row["drive_energy_kwh"] - PUBLISHED["drive_energy_kwh"]) / PUBLISHED["drive_energy_kwh"]) ** 2)
 
 
+def command_line_params(config_path: str) -> dict:
+    """The control stage's params (as its rules pass them) for a command-line study: logging to
+    stderr, one torch thread (as every closed-loop job)."""
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(message)s")
+    torch.set_num_threads(1)
+    cfg = load_config(config_path)
+    return {k: cfg[k] for k in ("plant", "stress_case", "control", "seeds")}
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--config", default="config/config.yaml")
@@ -51,10 +60,7 @@ def main(argv=None):
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--out", default="results/control/calibration.csv")
     a = ap.parse_args(argv)
-    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(message)s")
-    torch.set_num_threads(1)
-    cfg = load_config(a.config)
-    params = {k: cfg[k] for k in ("plant", "stress_case", "control", "seeds")}
+    params = command_line_params(a.config)
     cbf = params["control"]["cbf"]
     runs = []
     for wt, wb, gb, go, lim in itertools.product(a.w_t, a.w_b, a.gamma_b, a.gamma_o, a.t_op_lim):

@@ -61,8 +61,8 @@ def _policy(c, name, overrides=None):
 
 
 # Config sections of ``control`` a run may override (calibration: Eq. 8 weights, barrier decay
-# rates, the comfort barrier's limit).
-RUN_OVERRIDES = ("weights", "cbf", "limits")
+# rates, the comfort barrier's limit; the CEM budget).
+RUN_OVERRIDES = ("weights", "cbf", "limits", "mpc")
 
 
 def group_by_settings(c: dict, runs) -> list[tuple[dict, list[int]]]:
@@ -355,6 +355,11 @@ DEVIATION_NOTES: dict[str, str] = {
     "Calibration), see docs/control.md Deviations",
     "control.no_cbf.t_op_rmse_c": "comfort barrier not needed with the calibrated w_T (see "
     "control.battery_cbf_only.t_op_rmse_c): no-CBF fails the battery only (paper: battery and comfort)",
+    "control.comfort_cbf_only.t_b_max_c": "fails the battery gate as in Table 4 by tens of mK (the .seed_min / "
+    ".seed_max keys) at the committed CEM budget and above; with a smaller budget (64 x 5, 128 x 3) it passes in "
+    "some seeds (docs/control.md, CEM budget; docs/control_cem_budget.csv)",
+    "control.no_cbf.t_b_max_c": "fails the battery gate by tens of mK at the committed CEM budget; a smaller budget "
+    "lets it pass in some seeds (see control.comfort_cbf_only.t_b_max_c)",
     "control.saving_vs_fixed_max_pct": "larger than the paper's 20 %: no reserve price w_B gives the published "
     "energy together with the published peak (results/figures/wb_sweep.pdf, ledger control.wb_sweep.*)",
     "control.proposed.drive_energy_kwh": "below the paper's 0.4835 kWh, see control.saving_vs_fixed_max_pct",
