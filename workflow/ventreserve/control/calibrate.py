@@ -19,8 +19,10 @@ miss of the peak in units of 0.1 K (the issue's tolerance); no other row is look
 from __future__ import annotations
 
 import argparse
+import datetime
 import itertools
 import logging
+import sys
 from pathlib import Path
 
 import pandas as pd
@@ -37,6 +39,22 @@ def score(row) -> float:
     return (((row["t_b_max_c"] - PUBLISHED["t_b_max_c"]) / 0.1) ** 2
             + ((row["t_op_rmse_c"] - PUBLISHED["t_op_rmse_c"]) / PUBLISHED["t_op_rmse_c"]) ** 2
             + ((row["drive_energy_kwh"] - PUBLISHED["drive_energy_kwh"]) / PUBLISHED["drive_energy_kwh"]) ** 2)
+
+
+def write_study_table(out, table: pd.DataFrame, module: str, argv, config_path: str, model_path: str,
+                      params: dict, origins) -> None:
+    """Write a command-line study's table and, beside it, ``<out>.provenance.json``: the command,
+    the sha256 of its inputs (config, controller model, cell parameters), the code version and
+    the data origin of the plant it ran on (synthetic when the cell fit came from a sample)."""
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    ledger.atomic_write_text(out, table.to_csv(index=False, float_format="%.6g"))
+    inputs = [config_path, model_path, params["plant"]["battery"]["cell_params_file"]]
+    ledger.write_json(out.with_name(out.name + ".provenance.json"), {
+        "table": str(out), "command": ["python", "-m", module, *argv],
+        "inputs": ledger.hash_inputs(inputs), "code_version": ledger.code_version(),
+        "data_origin": ledger.combine_origins(*sorted(set(origins))),
+        "written_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")})
 
 
 def command_line_params(config_path: str) -> dict:
@@ -80,8 +98,9 @@ def main(argv=None):
     table["feasible_n_seeds"] = df.groupby(grid).feasible.sum()
     table = table.reset_index()
     table["score"] = table.apply(score, axis=1)
-    Path(a.out).parent.mkdir(parents=True, exist_ok=True)
-    ledger.atomic_write_text(a.out, table.sort_values("score").to_csv(index=False, float_format="%.6g"))
+    table["data_origin"] = ledger.combine_origins(*sorted(set(df.data_origin)))
+    write_study_table(a.out, table.sort_values("score"), "ventreserve.control.calibrate",
+                      sys.argv[1:] if argv is None else argv, a.config, a.model, params, df.data_origin)
     print(table.sort_values("score").to_string(index=False))
 
 

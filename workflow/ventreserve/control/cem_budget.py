@@ -15,18 +15,17 @@ from __future__ import annotations
 
 import argparse
 import logging
+import sys
 import time
-from pathlib import Path
 
 import pandas as pd
 
-from .. import ledger
-from .calibrate import command_line_params
+from .calibrate import command_line_params, write_study_table
 from .stage import execute_runs
 from .studies import POLICIES, study_runs
 
 COLUMNS = ("name", "policy", "seed", "t_b_max_c", "co2_peak_ppm", "t_op_rmse_c", "drive_energy_kwh",
-           "battery_ok", "health_ok", "comfort_ok", "feasible")
+           "battery_ok", "health_ok", "comfort_ok", "feasible", "data_origin")
 
 
 def budget(text: str) -> tuple[int, int]:
@@ -57,8 +56,8 @@ def main(argv=None):
         logging.info("budget %dx%d (%d elites): %d runs in %.1f s", pop, it, elites, len(runs), wall_s)
         rows += [{"budget": f"{pop}x{it}", "wall_s": wall_s, **{k: res[k] for k in COLUMNS}} for _, res in done]
     df = pd.DataFrame(rows)
-    Path(a.out).parent.mkdir(parents=True, exist_ok=True)
-    ledger.atomic_write_text(a.out, df.to_csv(index=False, float_format="%.6g"))
+    write_study_table(a.out, df, "ventreserve.control.cem_budget", sys.argv[1:] if argv is None else argv, a.config,
+                      a.model, params, df.data_origin)
     table = df.groupby(["policy", "budget"]).agg(
         peak_c=("t_b_max_c", "mean"), peak_min_c=("t_b_max_c", "min"), peak_max_c=("t_b_max_c", "max"),
         rmse_c=("t_op_rmse_c", "mean"), energy_kwh=("drive_energy_kwh", "mean"),
