@@ -5,7 +5,7 @@ per budget; elites scale with the population, 12 of 128 as in config). The table
 run is written so the budget's effect on each row can be read per seed:
 
     .venv/bin/python -m ventreserve.control.cem_budget 128x5 64x5 128x3 256x5 128x8 \\
-        --out docs/control_cem_budget.csv
+        --out docs/control_studies/cem_budget.csv
 
 It answers whether the CEM budget is a free compute knob (issue 14) or part of what Table 4
 measures (docs/control.md, "CEM budget").

@@ -357,7 +357,7 @@ DEVIATION_NOTES: dict[str, str] = {
     "control.battery_cbf_only.t_op_rmse_c): no-CBF fails the battery only (paper: battery and comfort)",
     "control.comfort_cbf_only.t_b_max_c": "fails the battery gate as in Table 4 by tens of mK (the .seed_min / "
     ".seed_max keys) at the committed CEM budget and above; with a smaller budget (64 x 5, 128 x 3) it passes in "
-    "some seeds (docs/control.md, CEM budget; docs/control_cem_budget.csv)",
+    "some seeds (docs/control.md, CEM budget; docs/control_studies/cem_budget.csv)",
     "control.no_cbf.t_b_max_c": "fails the battery gate by tens of mK at the committed CEM budget; a smaller budget "
     "lets it pass in some seeds (see control.comfort_cbf_only.t_b_max_c)",
     "control.saving_vs_fixed_max_pct": "larger than the paper's 20 %: no reserve price w_B gives the published "
