@@ -25,3 +25,25 @@ def test_command_line_rejects_a_bad_budget_before_any_run(capsys):
         cem_budget.main(["128x5", "64"])
     assert err.value.code == 2
     assert "is not POPULATIONxITERATIONS" in capsys.readouterr().err
+
+
+def test_study_table_carries_its_provenance_and_data_origin(tmp_path):
+    import json
+
+    import pandas as pd
+
+    from ventreserve import ledger
+    from ventreserve.control.calibrate import write_study_table
+
+    cfg, model, cell = (tmp_path / n for n in ("config.yaml", "model.pt", "cell.json"))
+    for i, f in enumerate((cfg, model, cell)):
+        f.write_text(f"content {i}\n")
+    table = pd.DataFrame({"budget": ["8x1"], "t_b_max_c": [39.5], "data_origin": ["synthetic"]})
+    out = tmp_path / "studies" / "t.csv"
+    write_study_table(out, table, "ventreserve.control.cem_budget", ["8x1"], str(cfg), str(model),
+                      {"plant": {"battery": {"cell_params_file": str(cell)}}})
+    assert pd.read_csv(out).equals(table)
+    prov = json.loads((tmp_path / "studies" / "t.csv.provenance.json").read_text())
+    assert prov["command"] == ["python", "-m", "ventreserve.control.cem_budget", "8x1"]
+    assert prov["inputs"] == {str(f): ledger.sha256_file(f) for f in (cfg, model, cell)}
+    assert prov["data_origin"] == "synthetic"

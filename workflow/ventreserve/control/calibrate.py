@@ -42,10 +42,12 @@ def score(row) -> float:
 
 
 def write_study_table(out, table: pd.DataFrame, module: str, argv, config_path: str, model_path: str,
-                      params: dict, origins) -> None:
-    """Write a command-line study's table and, beside it, ``<out>.provenance.json``: the command,
-    the sha256 of its inputs (config, controller model, cell parameters), the code version and
-    the data origin of the plant it ran on (synthetic when the cell fit came from a sample)."""
+                      params: dict) -> None:
+    """Write a command-line study's table and, beside it, ``<out>.provenance.json``: the command
+    (``argv`` None: this process's), the sha256 of its inputs (config, controller model, cell
+    parameters), the code version and the data origin of the table's ``data_origin`` column
+    (synthetic when the cell fit came from a sample)."""
+    argv = sys.argv[1:] if argv is None else list(argv)
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     ledger.atomic_write_text(out, table.to_csv(index=False, float_format="%.6g"))
@@ -53,7 +55,7 @@ def write_study_table(out, table: pd.DataFrame, module: str, argv, config_path: 
     ledger.write_json(out.with_name(out.name + ".provenance.json"), {
         "table": str(out), "command": ["python", "-m", module, *argv],
         "inputs": ledger.hash_inputs(inputs), "code_version": ledger.code_version(),
-        "data_origin": ledger.combine_origins(*sorted(set(origins))),
+        "data_origin": ledger.combine_origins(*sorted(set(table["data_origin"]))),
         "written_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")})
 
 
@@ -99,8 +101,8 @@ def main(argv=None):
     table = table.reset_index()
     table["score"] = table.apply(score, axis=1)
     table["data_origin"] = ledger.combine_origins(*sorted(set(df.data_origin)))
-    write_study_table(a.out, table.sort_values("score"), "ventreserve.control.calibrate",
-                      sys.argv[1:] if argv is None else argv, a.config, a.model, params, df.data_origin)
+    write_study_table(a.out, table.sort_values("score"), "ventreserve.control.calibrate", argv, a.config, a.model,
+                      params)
     print(table.sort_values("score").to_string(index=False))
 
 

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import logging
-import sys
 import time
 
 import pandas as pd
@@ -56,8 +55,7 @@ def main(argv=None):
         logging.info("budget %dx%d (%d elites): %d runs in %.1f s", pop, it, elites, len(runs), wall_s)
         rows += [{"budget": f"{pop}x{it}", "wall_s": wall_s, **{k: res[k] for k in COLUMNS}} for _, res in done]
     df = pd.DataFrame(rows)
-    write_study_table(a.out, df, "ventreserve.control.cem_budget", sys.argv[1:] if argv is None else argv, a.config,
-                      a.model, params, df.data_origin)
+    write_study_table(a.out, df, "ventreserve.control.cem_budget", argv, a.config, a.model, params)
     table = df.groupby(["policy", "budget"]).agg(
         peak_c=("t_b_max_c", "mean"), peak_min_c=("t_b_max_c", "min"), peak_max_c=("t_b_max_c", "max"),
         rmse_c=("t_op_rmse_c", "mean"), energy_kwh=("drive_energy_kwh", "mean"),
