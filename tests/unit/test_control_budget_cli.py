@@ -47,3 +47,11 @@ def test_study_table_carries_its_provenance_and_data_origin(tmp_path):
     assert prov["command"] == ["python", "-m", "ventreserve.control.cem_budget", "8x1"]
     assert prov["inputs"] == {str(f): ledger.sha256_file(f) for f in (cfg, model, cell)}
     assert prov["data_origin"] == "synthetic"
+
+
+def test_setting_reads_a_numeric_override_of_a_control_section():
+    assert cem_budget.setting("limits.t_op_c=25.25") == ("limits", "t_op_c", 25.25)
+    assert cem_budget.setting("weights.comfort_per_k2h=0.01") == ("weights", "comfort_per_k2h", 0.01)
+    for bad in ("limits.t_op_c", "t_op_c=25", "plant.ua=1", "limits.t_op_c=warm"):
+        with pytest.raises(argparse.ArgumentTypeError, match="SECTION.KEY=NUMBER"):
+            cem_budget.setting(bad)

@@ -8,7 +8,8 @@ run is written so the budget's effect on each row can be read per seed:
         --out docs/control_studies/cem_budget.csv
 
 It answers whether the CEM budget is a free compute knob (issue 14) or part of what Table 4
-measures (docs/control.md, "CEM budget").
+measures (docs/control.md, "CEM budget"). ``--set SECTION.KEY=NUMBER`` runs the same table at
+other controller settings (a sensitivity study; the config is not changed).
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ import time
 import pandas as pd
 
 from .calibrate import command_line_params, write_study_table
-from .stage import execute_runs
+from .stage import RUN_OVERRIDES, execute_runs
 from .studies import POLICIES, study_runs
 
 COLUMNS = ("name", "policy", "seed", "t_b_max_c", "co2_peak_ppm", "t_op_rmse_c", "drive_energy_kwh",
@@ -34,11 +35,27 @@ def budget(text: str) -> tuple[int, int]:
     return int(pop), int(it)
 
 
+def setting(text: str) -> tuple[str, str, float]:
+    """``SECTION.KEY=VALUE`` (a numeric override of a control section a run may override)."""
+    name, sep, value = text.partition("=")
+    section, dot, key = name.partition(".")
+    try:
+        number = float(value)
+    except ValueError:
+        number = None
+    if not (sep and dot and key and number is not None) or section not in RUN_OVERRIDES:
+        raise argparse.ArgumentTypeError(f"setting {text!r} is not SECTION.KEY=NUMBER with SECTION one of "
+                                         f"{', '.join(RUN_OVERRIDES)}")
+    return section, key, number
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("budgets", type=budget, nargs="+", help="POPULATIONxITERATIONS, e.g. 128x5")
     ap.add_argument("--config", default="config/config.yaml")
     ap.add_argument("--model", default="models/surrogate.pt")
+    ap.add_argument("--set", type=setting, action="append", default=[], dest="settings",
+                    help="SECTION.KEY=NUMBER, applied to every run (e.g. limits.t_op_c=25.25)")
     ap.add_argument("--out", default="results/control/cem_budget.csv")
     a = ap.parse_args(argv)
     params = command_line_params(a.config)
@@ -47,8 +64,10 @@ def main(argv=None):
     rows = []
     for pop, it in a.budgets:
         elites = max(2, round(pop * mpc["elites"] / mpc["population"]))
-        runs = [{**r, "run_id": f"{pop}x{it}:{i}", "mpc": {"population": pop, "iterations": it, "elites": elites}}
-                for i, r in enumerate(base)]
+        over = {"mpc": {"population": pop, "iterations": it, "elites": elites}}
+        for section, key, number in a.settings:
+            over.setdefault(section, {})[key] = number
+        runs = [{**r, "run_id": f"{pop}x{it}:{i}", **over} for i, r in enumerate(base)]
         t0 = time.perf_counter()
         done = execute_runs(params, a.model, runs)
         wall_s = time.perf_counter() - t0
