@@ -421,7 +421,8 @@ control:
     # peak together: w_B >= 0.15 spends more energy (0.43-0.50 kWh) but pulls the peak to
     # 39.3-39.66 C (results/control/wb_sweep.csv shows what it does to the other rows).
     # Rechecked 2026-12-20 with gamma_b, gamma_o and limits.t_op_c calibrated as well (153
-    # points, docs/control_studies/calibration_*.csv): these values stay best or within 1.5 mK.
+    # points, docs/control_studies/calibration_*.csv): these values stay best or tied (10 seeds: w_T
+    # 0.01 with limits.t_op_c 25.25 ties; kept, as calibrated first; docs/control.md).
     comfort_per_k2h: 0.04
     # Reserve price of Eq. 8 above t_res_c (calibrated with comfort_per_k2h, see above).
     battery_per_k2h: 0.06

@@ -351,8 +351,8 @@ def compressor_table(comp: pd.DataFrame) -> pd.DataFrame:
 DEVIATION_NOTES: dict[str, str] = {
     "control.battery_cbf_only.t_op_rmse_c": "with w_T calibrated on the proposed row the planner holds comfort "
     "alone and the comfort barrier never binds: this row equals the proposed run (comfort passes; paper 1.97 C "
-    "fails); calibrating gamma_o and T_op,lim on the proposed row as well keeps this (docs/control.md, "
-    "Calibration), see docs/control.md Deviations",
+    "fails); a lower w_T with a tighter comfort barrier ties on the proposed row and gives this row's comfort "
+    "failure, but not the rest of Table 4's pattern (docs/control.md, Calibration), see docs/control.md Deviations",
     "control.no_cbf.t_op_rmse_c": "comfort barrier not needed with the calibrated w_T (see "
     "control.battery_cbf_only.t_op_rmse_c): no-CBF fails the battery only (paper: battery and comfort)",
     "control.comfort_cbf_only.t_b_max_c": "fails the battery gate as in Table 4 by tens of mK (the .seed_min / "
