@@ -23,6 +23,7 @@ from pathlib import Path
 
 import torch
 
+from machine import machine_info
 from ventreserve import ledger
 from ventreserve.config_io import load_config
 from ventreserve.control import stage
@@ -98,7 +99,7 @@ def main():
     # MALLOC_MMAP_THRESHOLD_ the other two make the planner ~3.3x slower, see run.sh)
     malloc_env = {k: os.environ.get(k) for k in ("MALLOC_TRIM_THRESHOLD_", "MALLOC_TOP_PAD_", "MALLOC_MMAP_THRESHOLD_")}
     out = {"steps_measured": a.steps, "torch_threads": 1, "cpu_count": os.cpu_count(), "malloc_env": malloc_env,
-           "load_average_1min_at_start": os.getloadavg()[0]}
+           "load_average_1min_at_start": os.getloadavg()[0], "machine_info": machine_info()}
     for b in a.batches:
         nominal, specs = specs_for(params, b)
         model = sur.load(ROOT / "models" / "surrogate.pt", nominal)
@@ -122,6 +123,7 @@ def main():
         out["study_target_s"] = TARGET_STUDY_S
         out["meets_study_target"] = out["study_280_drives_wall_s"] < TARGET_STUDY_S
     out["load_average_1min_at_end"] = os.getloadavg()[0]
+    out["machine_info_at_end"] = machine_info()  # the machine's speed can drift during a run
     ledger.write_json(ROOT / "results" / "benchmarks" / "controller.json", out)
     print(out)
 

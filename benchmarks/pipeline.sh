@@ -20,7 +20,9 @@ import csv, datetime, json, os, platform, re, resource, subprocess, sys, tempfil
 from pathlib import Path
 
 sys.path.insert(0, "tests")
+sys.path.insert(0, "benchmarks")
 import paper_helpers as h
+from machine import machine_info
 
 SNAKEMAKE = str(Path(".venv/bin/snakemake").resolve())
 CLEAN_TARGET_S, RERUN_TARGET_S, RERUN_P42A_TARGET_S, PEAK_RSS_TARGET_MB = 180.0, 60.0, 150.0, 1024.0
@@ -76,6 +78,7 @@ def rerun_after_change(wd: Path, raw: str) -> dict:
     return {**timed([SNAKEMAKE, "-j2", "all"], wd), "changed_file": raw, "rules": rules}
 
 
+MACHINE = machine_info()  # before the runs: the load average of an idle machine
 with tempfile.TemporaryDirectory(prefix="ventreserve-bench-") as tmp:
     wd = h.make_sandbox(Path(tmp) / "wf", stages=None)
     clean = timed([SNAKEMAKE, "-j2", "all"], wd)
@@ -106,6 +109,8 @@ out = {
     "job_peak_rss_mb": job_rss,
     "written_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
     "host": platform.node(), "cpus": os.cpu_count(), "data_source": "sample",
+    # the speed of this kind of machine can drift during a run (2x seen on 2026-12-21)
+    "machine_info": MACHINE, "machine_info_at_end": machine_info(),
     "load_avg_at_end": os.getloadavg(),
     "clean_all": {**clean, "target_s": CLEAN_TARGET_S, "within_target": clean["wall_s"] < CLEAN_TARGET_S},
     "rerun_after_raw_change": {**single, "target_s": RERUN_TARGET_S, "within_target": single["wall_s"] < RERUN_TARGET_S},

@@ -106,6 +106,7 @@ def main() -> int:
                                                          "bare_best_s", "bare_scenario_steps_per_s",
                                                          "ratio_to_bare_numpy", "bare_max_abs_diff_c")},
         "trials": TRIALS,
+        "machine_info": _machine_info(),
         "batched_scenario_steps_per_s_median": med,
         "batched_scenario_steps_per_s_min": min(rates),
         "batched_scenario_steps_per_s_max": max(rates),
@@ -229,6 +230,14 @@ def trial() -> int:
     }
     print(json.dumps(result))
     return 0
+
+
+def _machine_info() -> dict:
+    """benchmarks/machine.py's record of this machine (imported here: tests load this file alone)."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from machine import machine_info
+
+    return machine_info()
 
 
 if __name__ == "__main__":

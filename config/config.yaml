@@ -499,9 +499,13 @@ control:
     # Every stochastic study runs each case with n_seeds controller seeds (seeds.controller
     # + 0 .. n_seeds - 1; issue 10: >= 10 seeds per claim).
     n_seeds: 10
-    # Closed-loop runs per job: all runs of a study advance as one batch. 1000 puts every
-    # study in one job (a laptop); a cluster profile may lower it to fan a study out.
-    runs_per_job: 1000
+    # Closed-loop runs per job: the runs of one job advance as one batch. 105 cuts the two
+    # large studies in two (robustness 210 runs, compressor map 180; Table 4 has 80, the w_B
+    # sweep 70), so `-j2` keeps both cores on closed loops to the end instead of waiting on one
+    # 210-run batch. Measured (docs/control.md, "Speed"): results byte-identical; clean build
+    # 612 -> 525 s on the 2026-12-21 machine (cost per run unchanged there), 224 -> 218 s on
+    # the faster 2026-12-20 one. 1000 puts every study in one job; a cluster may go lower.
+    runs_per_job: 105
   wb_sweep:
     # Reserve price w_B of Eq. 8 swept to show how energy and the comfort-CBF-only peak
     # trade against each other (issue 10 item 7); fewer seeds than the Table 4 study.

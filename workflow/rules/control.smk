@@ -63,8 +63,8 @@ rule control_batch:
     wildcard_constraints:
         study="|".join(CONTROL_STUDIES),
         job=r"\d+",
-    # one job = one whole study by default (control.batch.runs_per_job): up to ~30 min wall
-    # for the 10-seed ablation on a loaded 2-core machine (docs/control.md)
+    # one job = up to control.batch.runs_per_job runs of a study (105): 1.5-3 min each on
+    # the slower 2-core machine of 2026-12-21, more on a loaded one (docs/control.md)
     threads: 1
     resources:
         mem_mb=2000,

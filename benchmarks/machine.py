@@ -1,0 +1,92 @@
+"""What machine a benchmark ran on, so that results from different sessions can be compared.
+
+The same 2-core kind of machine is not always the same CPU: on 2026-12-21 a clean
+`snakemake -j2 all` took 612 s on an AMD EPYC (family 23, AVX2) where it had taken 224 s on
+2026-12-20, and the closed loop ran 2.6-3.1x slower at every batch size (docs/control.md).
+Every benchmark JSON therefore records the CPU and a fixed reference kernel: a float32
+(12,800 x 32) @ (32 x 32) product followed by a logistic sigmoid, the shape of one layer
+of the planner's surrogate rollout (batch 100 x CEM population 128), timed on one thread with
+numpy in a child process with its BLAS held to one thread. A figure from another machine
+scales roughly with the ratio of the two reference times.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+
+
+def _cpu_model() -> str | None:
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.lower().startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or None
+
+
+def _cpu_flags() -> list[str]:
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("flags"):
+                    flags = set(line.split(":", 1)[1].split())
+                    return sorted(f for f in flags if f.startswith(("avx", "fma")))
+    except OSError:
+        pass
+    return []
+
+
+def reference_kernel_ms(repeats: int = 30) -> float:
+    """Median wall time [ms] of the reference kernel (module docstring) over ``repeats``."""
+    import numpy as np
+
+    rng = np.random.default_rng(0)
+    x = rng.standard_normal((12_800, 32), dtype=np.float32)
+    w = rng.standard_normal((32, 32), dtype=np.float32) / np.float32(32**0.5)
+    out = np.empty_like(x)
+    times = []
+    for _ in range(repeats + 3):  # 3 warm-up calls
+        t0 = time.perf_counter()
+        np.matmul(x, w, out=out)
+        np.negative(out, out=out)
+        np.exp(out, out=out)
+        out += 1.0
+        np.reciprocal(out, out=out)
+        times.append(time.perf_counter() - t0)
+    times = sorted(times[3:])
+    return 1e3 * times[len(times) // 2]
+
+
+def reference_kernel_ms_one_thread() -> float:
+    """:func:`reference_kernel_ms` in a child process whose BLAS runs on one thread."""
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+    code = f"import sys; sys.path.insert(0, {os.path.dirname(os.path.abspath(__file__))!r}); " \
+           "import machine; print(machine.reference_kernel_ms())"
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    return float(out.stdout.strip().splitlines()[-1])
+
+
+def machine_info() -> dict:
+    """CPU model, vector flags, core count, load and the reference kernel time of this machine."""
+    import numpy as np
+
+    return {
+        "cpu_model": _cpu_model(),
+        "cpu_vector_flags": _cpu_flags(),
+        "cpus": os.cpu_count(),
+        "load_average_1min": os.getloadavg()[0],
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "reference_kernel_ms": round(reference_kernel_ms_one_thread(), 4),
+    }
+
+
+if __name__ == "__main__":
+    print(json.dumps(machine_info(), indent=2))
