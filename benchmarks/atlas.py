@@ -20,6 +20,8 @@ import sys
 import time
 from pathlib import Path
 
+from machine import machine_info
+
 ROOT = Path(__file__).resolve().parents[1]
 TRIALS = 3
 TARGET_S = 60.0
@@ -39,7 +41,7 @@ def main() -> int:
     result = {
         **{k: v for k, v in runs[0].items() if k not in ("total_s", "read_s", "plant_s")},
         "trials": TRIALS,
-        "machine_info": _machine_info(),
+        "machine_info": machine_info(),
         "total_s_median": statistics.median(totals),
         "total_s_min": min(totals),
         "total_s_max": max(totals),
@@ -107,14 +109,6 @@ def trial() -> int:
         "machine": platform.machine(),
     }))
     return 0
-
-
-def _machine_info() -> dict:
-    """benchmarks/machine.py's record of this machine (imported here: tests load this file alone)."""
-    sys.path.insert(0, str(Path(__file__).resolve().parent))
-    from machine import machine_info
-
-    return machine_info()
 
 
 if __name__ == "__main__":

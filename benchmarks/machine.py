@@ -5,8 +5,8 @@ The same 2-core kind of machine is not always the same CPU: on 2026-12-21 a clea
 2026-12-20, and the closed loop ran 2.6-3.1x slower at every batch size (docs/control.md).
 Every benchmark JSON therefore records the CPU and a fixed reference kernel: a float32
 (12,800 x 32) @ (32 x 32) product followed by a logistic sigmoid, the shape of one layer
-of the planner's surrogate rollout (batch 100 x CEM population 128), timed on one thread with
-numpy in a child process with its BLAS held to one thread. A figure from another machine
+of the planner's surrogate rollout (batch 100 x CEM population 128), timed with numpy in a
+child process whose BLAS runs on one thread. A figure from another machine
 scales roughly with the ratio of the two reference times.
 """
 
@@ -20,27 +20,21 @@ import sys
 import time
 
 
-def _cpu_model() -> str | None:
+def _cpu() -> tuple[str | None, list[str]]:
+    """CPU model name and its AVX/FMA flags, from the first processor in /proc/cpuinfo."""
+    model, flags = None, []
     try:
         with open("/proc/cpuinfo") as fh:
             for line in fh:
-                if line.lower().startswith("model name"):
-                    return line.split(":", 1)[1].strip()
+                key, _, value = line.partition(":")
+                key = key.strip().lower()
+                if key == "model name" and model is None:
+                    model = value.strip()
+                elif key == "flags" and not flags:
+                    flags = sorted(f for f in set(value.split()) if f.startswith(("avx", "fma")))
     except OSError:
         pass
-    return platform.processor() or None
-
-
-def _cpu_flags() -> list[str]:
-    try:
-        with open("/proc/cpuinfo") as fh:
-            for line in fh:
-                if line.startswith("flags"):
-                    flags = set(line.split(":", 1)[1].split())
-                    return sorted(f for f in flags if f.startswith(("avx", "fma")))
-    except OSError:
-        pass
-    return []
+    return model or platform.processor() or None, flags
 
 
 def reference_kernel_ms(repeats: int = 30) -> float:
@@ -77,9 +71,10 @@ def machine_info() -> dict:
     """CPU model, vector flags, core count, load and the reference kernel time of this machine."""
     import numpy as np
 
+    model, flags = _cpu()
     return {
-        "cpu_model": _cpu_model(),
-        "cpu_vector_flags": _cpu_flags(),
+        "cpu_model": model,
+        "cpu_vector_flags": flags,
         "cpus": os.cpu_count(),
         "load_average_1min": os.getloadavg()[0],
         "python": platform.python_version(),

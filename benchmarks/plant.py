@@ -92,6 +92,8 @@ def main() -> int:
     import statistics
     import subprocess
 
+    from machine import machine_info  # here, not at the top: tests load this file alone
+
     runs = []
     for _ in range(TRIALS):
         res = subprocess.run([sys.executable, __file__, "--trial"], capture_output=True, text=True, check=True)
@@ -106,7 +108,7 @@ def main() -> int:
                                                          "bare_best_s", "bare_scenario_steps_per_s",
                                                          "ratio_to_bare_numpy", "bare_max_abs_diff_c")},
         "trials": TRIALS,
-        "machine_info": _machine_info(),
+        "machine_info": machine_info(),
         "batched_scenario_steps_per_s_median": med,
         "batched_scenario_steps_per_s_min": min(rates),
         "batched_scenario_steps_per_s_max": max(rates),
@@ -230,14 +232,6 @@ def trial() -> int:
     }
     print(json.dumps(result))
     return 0
-
-
-def _machine_info() -> dict:
-    """benchmarks/machine.py's record of this machine (imported here: tests load this file alone)."""
-    sys.path.insert(0, str(Path(__file__).resolve().parent))
-    from machine import machine_info
-
-    return machine_info()
 
 
 if __name__ == "__main__":
