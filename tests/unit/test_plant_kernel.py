@@ -45,3 +45,23 @@ def test_step_leaves_its_input_state_alone_and_matches_simulate(plant):
                    d.power_w[None, :], battery_share=u.battery_share[None, :])
     for k in ("t_a_c", "t_tr_c", "co2_ppm", "t_b_c"):
         np.testing.assert_array_equal(sim[k][1], getattr(x1, k))
+
+
+def test_kept_outputs_are_the_full_runs_arrays(plant):
+    """``outputs`` only chooses what to keep (the step then builds only those flows): each kept
+    array is bit-identical to the same array of a run that keeps everything, in both bus modes
+    and with a reserved battery share."""
+    rng = np.random.default_rng(5)
+    steps, n = 40, 9
+    x0 = PlantState(rng.uniform(24, 32, n), rng.uniform(28, 40, n), rng.uniform(500, 1200, n), rng.uniform(30, 39, n))
+    u_c, f, share = rng.uniform(0, 1, (steps, n)), rng.uniform(0.1, 1, (1, n)), rng.uniform(0, 1, (steps, n))
+    power = rng.uniform(0, 120e3, (steps, 1))
+    for mode in ("shared", "decoupled"):
+        full = simulate(plant, x0, u_c, f, 40.0, 800.0, power, battery_share=share, mode=mode)
+        assert {"q_cab_req_w", "q_unused_w", "q_fresh_w", "q_gen_w", "p_comp_w", "t_op_c"} <= set(full)
+        for keep in (("q_gen_w",), ("q_unused_w", "t_b_c"), ("q_cab_req_w", "q_fresh_w", "t_op_c"), ("p_comp_w",)):
+            part = simulate(plant, x0, u_c, f, 40.0, 800.0, power, battery_share=share, mode=mode, outputs=keep)
+            assert set(part) == set(keep)
+            for k in keep:
+                np.testing.assert_array_equal(part[k], full[k])
+                assert part[k].shape == full[k].shape

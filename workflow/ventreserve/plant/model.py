@@ -72,21 +72,35 @@ def _advance(x_c, dt, rate):
 
 
 def _core(params: PlantParams, x: PlantState, q_bus_w, g_fresh, v_fresh, battery_share, t_amb_c, g_sol_w_per_m2,
-          current_a, mode):
-    """One Euler step given the precomputed bus capacity, fresh-air flows and pack current."""
+          current_a, mode, flow_names=None):
+    """One Euler step given the precomputed bus capacity, fresh-air flows and pack current.
+
+    Returns ``(x_next, flows)`` with the flows named in ``flow_names`` (``None``: all of
+    :data:`FLOW_NAMES`). Every other batch-sized term is let go at its last use: holding all
+    of them to the end of the step outgrew the core's cache (ratio to the bare kernel 0.85
+    against 0.91 at a batch of 10,000; docs/plant.md, "Benchmark")."""
     c, a, pk = params.cabin, params.allocation, params.pack
     q_env, q_sol, q_occ, q_fresh, q_trim = cabin.cabin_gains_w(c, x.t_a_c, x.t_tr_c, t_amb_c, g_sol_w_per_m2, g_fresh)
     q_load_w = q_env + q_sol  # the sum of paper Eq. 2, accumulated in place (same order, same result)
     q_load_w += q_occ
     q_load_w += q_fresh
     q_load_w += q_trim
+    del q_env, q_trim
     q_cab_req_w = cabin.cabin_request_w(q_load_w, x.t_a_c, cabin_air_target_c(params, x), a.k_cab_w_per_k)
     q_bat_req_w = battery.battery_request_w(x.t_b_c, a.t_bat_set_c, a.k_bat_w_per_k)
     q_cab_w, q_bat_w, q_unused_w = bus.allocate_w(
         q_bus_w, q_cab_req_w, q_bat_req_w, battery_share, mode, a.decoupled_battery_capacity_w
     )
+    flows = {"q_bus_w": q_bus_w, "q_cab_req_w": q_cab_req_w, "q_bat_req_w": q_bat_req_w, "q_cab_w": q_cab_w,
+             "q_bat_w": q_bat_w, "q_unused_w": q_unused_w, "q_fresh_w": q_fresh}
+    if flow_names is not None:
+        flows = {k: v for k, v in flows.items() if k in flow_names}
+    del q_cab_req_w, q_bat_req_w, q_unused_w, q_fresh
     r0_ohm = battery.r0_at_temperature_ohm(pk.r0_ohm, x.t_b_c, pk.r0_temp_coeff_per_k, pk.r0_reference_c)
     q_gen_w = battery.heat_generation_w(current_a, r0_ohm)
+    del r0_ohm
+    if flow_names is None or "q_gen_w" in flow_names:
+        flows["q_gen_w"] = q_gen_w
     dt = params.dt_s
     d_t_a = q_load_w - q_cab_w
     if type(d_t_a) is np.ndarray:
@@ -102,16 +116,6 @@ def _core(params: PlantParams, x: PlantState, q_bus_w, g_fresh, v_fresh, battery
             q_gen_w, pk.ha_w_per_k, x.t_b_c, t_amb_c, q_bat_w, pk.heat_capacity_j_per_k
         )),
     )
-    flows = {
-        "q_bus_w": q_bus_w,
-        "q_cab_req_w": q_cab_req_w,
-        "q_bat_req_w": q_bat_req_w,
-        "q_cab_w": q_cab_w,
-        "q_bat_w": q_bat_w,
-        "q_unused_w": q_unused_w,
-        "q_fresh_w": q_fresh,
-        "q_gen_w": q_gen_w,
-    }
     return x_next, flows
 
 
@@ -146,6 +150,7 @@ def operative_temperature_c(params: PlantParams, x: PlantState):
 
 
 STATE_NAMES = ("t_a_c", "t_tr_c", "co2_ppm", "t_b_c")
+FLOW_NAMES = ("q_bus_w", "q_cab_req_w", "q_bat_req_w", "q_cab_w", "q_bat_w", "q_unused_w", "q_fresh_w", "q_gen_w")
 
 
 def simulate(params: PlantParams, x0: PlantState, u_c, fresh_fraction, t_amb_c, g_sol_w_per_m2, power_w,
@@ -188,17 +193,17 @@ def simulate(params: PlantParams, x0: PlantState, u_c, fresh_fraction, t_amb_c, 
     x = x0
     for k, arr in states.items():
         arr[0] = getattr(x, k)
-    kept_flows = None  # (name, array) pairs of the flows to keep, known after the first step
+    flows = {k: np.empty(shape) for k in FLOW_NAMES if want(k)}
+    kept_flows = list(flows.items())
     kept_states = list(states.items())
+    flow_names = frozenset(flows)
     for i, step_inputs in enumerate(zip(*rows)):
-        x, f = _core(params, x, *step_inputs, mode)
-        if kept_flows is None:
-            flows = {k: np.empty(shape) for k in f if want(k)}
-            kept_flows = list(flows.items())
+        x, f = _core(params, x, *step_inputs, mode, flow_names)
         for k, arr in kept_flows:
             arr[i] = f[k]  # broadcasts a batch-shared flow
         for k, arr in kept_states:
             arr[i + 1] = getattr(x, k)
+        f = None  # this step's flows go before the next step allocates its own
     out = dict(states)
     out.update(flows)
     if want("p_comp_w"):
