@@ -86,3 +86,15 @@ def test_bad_ledger_files_raise_one_line_errors(tmp_path, text, message):
     with pytest.raises(ledger.LedgerError, match=re.escape(message)) as err:
         ledger.expand_records(ledger.load_ledger_doc(p), p)
     assert "\n" not in str(err.value)
+
+
+def test_content_hash_leaves_the_control_batch_wall_time_out(tmp_path):
+    """Each run's record in a control batch JSON carries its job's wall time; two clean builds
+    differ only there (measured: 213 ledger keys flagged before), so it is not content."""
+    run = {"run_id": "ablation/proposed/seed0", "t_b_max_c": 39.75, "batch_size": 80}
+    p, q = tmp_path / "a.json", tmp_path / "b.json"
+    p.write_text(json.dumps([{**run, "batch_wall_time_s": 114.4}]))
+    q.write_text(json.dumps([{**run, "batch_wall_time_s": 289.1}]))
+    assert ledger.content_sha256(p) == ledger.content_sha256(q)
+    q.write_text(json.dumps([{**run, "t_b_max_c": 39.76, "batch_wall_time_s": 289.1}]))
+    assert ledger.content_sha256(p) != ledger.content_sha256(q)

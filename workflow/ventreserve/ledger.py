@@ -58,7 +58,8 @@ def hash_inputs(paths) -> dict:
 # Keys of JSON outputs that hold a time stamp or a timing of the run, not a result: left
 # out of content hashes (and a ledger key whose last part is one is a timing, not compared
 # by ``audit --diff``). A stage that writes another such key adds it here.
-VOLATILE_KEYS = frozenset({"written_utc", "retrieved_utc", "wall_time_s", "training_time_s", "elapsed_s"})
+VOLATILE_KEYS = frozenset({"written_utc", "retrieved_utc", "wall_time_s", "training_time_s", "elapsed_s",
+                           "batch_wall_time_s"})  # the last: each run's record of a control batch job
 
 
 def is_timing_key(key: str) -> bool:
