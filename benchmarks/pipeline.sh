@@ -9,7 +9,9 @@
 #   rerun_p42a_s  wall time of the rerun after the P42A raw file changes [s] (target < 150 s)
 #   peak_rss_mb   largest max_rss of any job over all three runs [MB], from the jobs'
 #                 Snakemake benchmark files (results/benchmarks/rules/*.tsv)       (target < 1024 MB)
-# plus the details of each run (the single-stage rerun keeps issue 7's 60 s target). Takes
+# plus the details of each run (the single-stage rerun keeps issue 7's 60 s target) and, under
+# clean_all.job_time, where the clean build's time goes: every job's wall seconds from its
+# benchmark file and the closed-loop batches' share of their sum. Takes
 # minutes: run it once, on an otherwise idle machine.
 #   benchmarks/pipeline.sh [RAW_FILE]   RAW_FILE (relative to the workflow) for (2) defaults to
 #   the first file of data/raw/gotion/manifest.json.
@@ -28,21 +30,36 @@ SNAKEMAKE = str(Path(".venv/bin/snakemake").resolve())
 CLEAN_TARGET_S, RERUN_TARGET_S, RERUN_P42A_TARGET_S, PEAK_RSS_TARGET_MB = 180.0, 60.0, 150.0, 1024.0
 
 
-def job_peak_rss_mb(wd: Path) -> dict:
-    """max_rss [MB] of every job benchmark file the workflow wrote (Snakemake's ``benchmark:``),
-    keyed by file; a rerun overwrites its jobs' files, so read after every run."""
-    peaks = {}
+def job_column(wd: Path, column: str) -> dict:
+    """The largest value of one column over the rows of every job benchmark file the workflow
+    wrote (Snakemake's ``benchmark:``), keyed by file; a rerun overwrites its jobs' files, so
+    read after every run. ``max_rss`` [MB] is the job's memory peak, ``s`` its wall time [s]."""
+    values_by_file = {}
     for tsv in sorted((wd / "results" / "benchmarks" / "rules").rglob("*.tsv")):
         with tsv.open(newline="") as fh:
             values = []
             for row in csv.DictReader(fh, delimiter="\t"):
                 try:
-                    values.append(float(row.get("max_rss", "")))
+                    values.append(float(row.get(column, "")))
                 except ValueError:
                     pass  # "NA" / "-": the job ended before a sample was taken
         if values:
-            peaks[str(tsv.relative_to(wd))] = max(values)
-    return peaks
+            values_by_file[str(tsv.relative_to(wd))] = max(values)
+    return values_by_file
+
+
+def job_peak_rss_mb(wd: Path) -> dict:
+    return job_column(wd, "max_rss")
+
+
+def where_the_time_goes(job_s: dict) -> dict:
+    """The clean build's job seconds (core-seconds: each job is one single-threaded process),
+    the closed-loop batches' share of them, and the jobs by wall time."""
+    closed_loop = sum(v for k, v in job_s.items() if Path(k).name.startswith("control_batch_"))
+    total = sum(job_s.values())
+    return {"jobs_s_total": round(total, 1), "closed_loop_jobs_s": round(closed_loop, 1),
+            "closed_loop_share": round(closed_loop / total, 3) if total else None,
+            "job_s": {k: round(v, 1) for k, v in sorted(job_s.items(), key=lambda kv: -kv[1])}}
 
 
 def timed(cmd, cwd):
@@ -83,6 +100,7 @@ with tempfile.TemporaryDirectory(prefix="ventreserve-bench-") as tmp:
     wd = h.make_sandbox(Path(tmp) / "wf", stages=None)
     clean = timed([SNAKEMAKE, "-j2", "all"], wd)
     job_rss = job_peak_rss_mb(wd)
+    clean_jobs = where_the_time_goes(job_column(wd, "s"))
     # (a) a raw file read by one stage only (GOTION: fade -> battery numbers -> paper), unless given
     single = rerun_after_change(wd, sys.argv[1] if len(sys.argv) > 1 else first_raw_file(
         wd, "gotion", "config/cell_p42a_published.json"))
@@ -112,7 +130,8 @@ out = {
     # the speed of this kind of machine can drift during a run (2x seen on 2026-12-21)
     "machine_info": MACHINE, "machine_info_at_end": machine_info(),
     "load_avg_at_end": os.getloadavg(),
-    "clean_all": {**clean, "target_s": CLEAN_TARGET_S, "within_target": clean["wall_s"] < CLEAN_TARGET_S},
+    "clean_all": {**clean, "target_s": CLEAN_TARGET_S, "within_target": clean["wall_s"] < CLEAN_TARGET_S,
+                  "job_time": clean_jobs},
     "rerun_after_raw_change": {**single, "target_s": RERUN_TARGET_S, "within_target": single["wall_s"] < RERUN_TARGET_S},
     "rerun_after_p42a_change": {**wide, "target_s": RERUN_P42A_TARGET_S,
                                 "within_target": wide["wall_s"] < RERUN_P42A_TARGET_S},
