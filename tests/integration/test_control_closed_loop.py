@@ -164,7 +164,7 @@ def test_planner_copy_is_the_surrogate_in_float32_with_tanh_as_a_sigmoid(tiny_mo
     assert any(isinstance(layer, torch.nn.Tanh) for layer in tiny_model.residual)
     assert all(p.dtype == torch.float32 for p in plan.parameters())
     z = torch.linspace(-12.0, 12.0, 200_001, dtype=torch.float32)
-    assert float((_SigmoidTanh()(z.clone()) - torch.tanh(z)).abs().max()) < 3e-7
+    assert float((_SigmoidTanh()(2.0 * z) - torch.tanh(z)).abs().max()) < 3e-7  # it takes 2z
     g = torch.Generator().manual_seed(3)
     x = torch.stack([torch.full((64,), 35.0), torch.full((64,), 40.0), torch.full((64,), 800.0),
                      torch.rand(64, generator=g) * 10 + 30], 1)
@@ -172,3 +172,34 @@ def test_planner_copy_is_the_surrogate_in_float32_with_tanh_as_a_sigmoid(tiny_mo
     with torch.no_grad():
         ref = tiny_model(x.double(), u.double(), d.double())
         assert float((plan(x, u, d).double() - ref).abs().max()) < 1e-3
+
+
+def test_planner_cost_is_bit_for_bit_the_straightforward_one(base_config, plant):
+    """Issue 14: the planner copy's speed-ups (tanh layers in place on doubled weights,
+    coefficients computed once) change no bit of the CEM costs (Eq. 8 over 36 steps), so no
+    closed-loop result changes. A residual of two tanh layers, as in config; any rounding
+    difference fails."""
+    from control_helpers import plain_planner, random_cost_inputs
+    from ventreserve.control.controller import BatchController, _SigmoidTanh
+
+    torch.manual_seed(11)
+    model = sur.Surrogate(plant, hidden_units=16, hidden_layers=2)
+    with torch.no_grad():  # a residual that is not zero (a fresh one starts at zero output)
+        for p in model.residual.parameters():
+            p.copy_(torch.randn_like(p) * 0.3)
+        model.prior.log_scale.copy_(torch.randn_like(model.prior.log_scale) * 0.05)
+    c = copy.deepcopy(base_config["control"])
+    c["mpc"].update(horizon_intervals=3)
+    settings = ControllerSettings.from_config(c)
+    pols = [Policy.from_config(n, c["policy_defaults"], c["policies"][n]) for n in ("proposed", "comfort_cbf_only",
+                                                                                    "low_fresh_floor")]
+    ctl = BatchController(model, settings, pols, [1, 2, 3], plant.cabin.operative_air_weight)
+    x, d, samples = random_cost_inputs(np.random.default_rng(4), 3, 3 * settings.control_interval_steps, 64, 3)
+    pre = ctl.preview(d)
+    assert sum(isinstance(layer, _SigmoidTanh) for layer in ctl.plan_model.residual) == 2
+    assert ctl.plan_model.prior._frozen is not None
+    fast = ctl.cost(np.arange(3), samples, x, pre)
+    ctl.plan_model = plain_planner(model)
+    plain = ctl.cost(np.arange(3), samples, x, pre)
+    assert np.isfinite(plain).all() and np.ptp(plain) > 0
+    assert np.array_equal(fast, plain)

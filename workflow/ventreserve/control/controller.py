@@ -97,22 +97,33 @@ class ControllerSettings:
 
 
 class _SigmoidTanh(nn.Module):
-    """``tanh(x) = 2 sigmoid(2x) - 1``, the same function to float32 rounding (max deviation
-    ~1e-7). torch's float32 tanh (Sleef, 1-ULP) runs ~3.7x slower than its sigmoid on this
-    machine's AVX2 CPU (1.42 vs 0.38 ms for 12,800 x 32 values, one thread) and was 45 % of a
-    planner rollout; the planner's copy only, the projection keeps the float64 model."""
+    """``tanh(z) = 2 sigmoid(2z) - 1``, the same function to float32 rounding (max deviation
+    ~1e-7), taking ``x = 2z``: :func:`_planner_copy` doubles the preceding layer's weights and
+    bias, which is exact (a power-of-two scale), so that layer's output is exactly ``2z``. torch's
+    float32 tanh (Sleef, 1-ULP) runs ~3.7x slower than its sigmoid on this machine's AVX2 CPU
+    (1.42 vs 0.38 ms for 12,800 x 32 values, one thread) and was 45 % of a planner rollout; the
+    planner's copy only, the projection keeps the float64 model. Works in place on ``x`` (the
+    preceding layer's fresh output): one pass less and no new tensor per layer and step."""
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return torch.sigmoid(x * 2.0).mul_(2.0).sub_(1.0)
+        return torch.sigmoid_(x).mul_(2.0).sub_(1.0)
 
 
 def _planner_copy(model: Surrogate) -> Surrogate:
     """The planner's float32 copy of the surrogate (twice the throughput of the float64 model on
-    CPU; the CEM ranking needs no more), with its tanh layers as :class:`_SigmoidTanh`."""
+    CPU; the CEM ranking needs no more), with its tanh layers as :class:`_SigmoidTanh` (the layer
+    before each one doubled) and the prior's coefficients computed once (it is never trained)."""
     plan = copy.deepcopy(model).to(torch.float32)
     for i, layer in enumerate(plan.residual):
         if isinstance(layer, nn.Tanh):
+            before = plan.residual[i - 1]
+            if not isinstance(before, nn.Linear):
+                raise TypeError(f"residual layer {i} (tanh) follows {type(before).__name__}, not a Linear layer")
             plan.residual[i] = _SigmoidTanh()
+            with torch.no_grad():
+                before.weight.mul_(2.0)
+                before.bias.mul_(2.0)
+    plan.prior.freeze()
     return plan
 
 

@@ -83,10 +83,20 @@ class PhysicsPrior(nn.Module):
             "w_air": float(c.operative_air_weight), "t_air_min_c": float(a.t_cab_air_min_c),
             "t_air_max_c": float(a.t_cab_air_max_c),
         }
+        self._frozen = None  # coefficients held by freeze()
 
     def coefficients(self) -> dict:
+        if self._frozen is not None:
+            return self._frozen
         values = self.nominal * torch.exp(self.log_scale)
         return {k: values[i] for i, k in enumerate(COEFFICIENTS)}
+
+    def freeze(self) -> None:
+        """Compute the coefficients once and reuse them in every later step: for an inference
+        copy that is never trained again (the planner's); the same values as recomputing them."""
+        with torch.no_grad():
+            self._frozen = None
+            self._frozen = self.coefficients()
 
     def p_max_w(self, t_amb_c: torch.Tensor) -> torch.Tensor:
         return _interp(t_amb_c, self.map_t_c, self.map_p_max_w)

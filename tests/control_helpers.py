@@ -1,0 +1,40 @@
+"""The planner written the plain way (the planner copy as it was until 2026-12-22): the reference
+the planner copy's speed-ups are checked against (tests/integration/test_control_closed_loop.py,
+bit for bit) and timed against (benchmarks/planner.py), and the random inputs both feed it."""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import torch
+
+
+class PlainSigmoidTanh(torch.nn.Module):
+    """tanh(z) as sigmoid(2z) * 2 - 1 on the pre-activation z itself, with new tensors for 2z
+    and the sigmoid (the planner copy's activation until 2026-12-22)."""
+
+    def forward(self, z):
+        return torch.sigmoid(z * 2.0).mul_(2.0).sub_(1.0)
+
+
+def plain_planner(model):
+    """The surrogate cast to float32 with each tanh as :class:`PlainSigmoidTanh`: no doubled
+    weights, no in-place activation, the prior's coefficients recomputed at every step."""
+    m = copy.deepcopy(model).to(torch.float32)
+    for i, layer in enumerate(m.residual):
+        if isinstance(layer, torch.nn.Tanh):
+            m.residual[i] = PlainSigmoidTanh()
+    return m
+
+
+def random_cost_inputs(rng, runs: int, steps: int, population: int, horizon_intervals: int):
+    """Inputs of one CEM cost evaluation: states ``x`` (runs, 4) around the stress case, a
+    40 C / 800 W/m2 preview ``d`` (runs, steps, 3) with random traction power, and uniform
+    samples (runs, population, horizon_intervals, 3), drawn from ``rng`` in that order."""
+    x = np.column_stack([rng.uniform(24, 34, runs), rng.uniform(28, 40, runs), rng.uniform(500, 1100, runs),
+                         rng.uniform(28, 39.9, runs)])
+    d = np.stack([np.full((runs, steps), 40.0), np.full((runs, steps), 800.0), rng.uniform(0, 1.5e5, (runs, steps))],
+                 axis=2)
+    samples = rng.uniform(0.0, 1.0, (runs, population, horizon_intervals, 3))
+    return x, d, samples
