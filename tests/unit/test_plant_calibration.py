@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import re
 
@@ -11,11 +10,8 @@ import pytest
 
 
 @pytest.fixture(scope="module")
-def calib(repo_root):
-    spec = importlib.util.spec_from_file_location("calibrate_mechanism", repo_root / "scripts" / "calibrate_mechanism.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+def calib(repo_script):
+    return repo_script("scripts/calibrate_mechanism.py")
 
 
 # The documented command (docs/plant.md "Calibration"): the fit started from the values of

@@ -3,30 +3,22 @@ and the step's in-place Euler update leaving its input state alone."""
 
 from __future__ import annotations
 
-import importlib.util
-
 import numpy as np
 
 from ventreserve.plant import Action, Disturbance, PlantState, simulate, step
 from ventreserve.plant.scenario import StressCase, duty_cycle_power_w, initial_state
 
 
-def _bench(repo_root):
-    spec = importlib.util.spec_from_file_location("plant_benchmark", repo_root / "benchmarks" / "plant.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-def test_bare_kernel_is_the_same_model_as_the_plant(repo_root, plant, base_config):
+def test_bare_kernel_is_the_same_model_as_the_plant(repo_script, plant, base_config):
     """benchmarks/plant.py's ratio compares equal work only if its kernel is the plant."""
     case = StressCase.from_config(base_config["stress_case"])
     power = duty_cycle_power_w(case, plant.dt_s)
     f = np.linspace(0.2, 1.0, 17)
     out = simulate(plant, initial_state(case, f.size), case.compressor_command, f[None, :], case.t_amb_c,
                    case.g_sol_w_per_m2, power[:, None], outputs=("t_b_c",))
-    bare = _bench(repo_root).bare_kernel(plant, case.t_a0_c, case.t_tr0_c, case.co2_0_ppm, np.full(f.size, case.t_b0_c),
-                                         case.compressor_command, f, case.t_amb_c, case.g_sol_w_per_m2, power)
+    bare = repo_script("benchmarks/plant.py").bare_kernel(
+        plant, case.t_a0_c, case.t_tr0_c, case.co2_0_ppm, np.full(f.size, case.t_b0_c),
+        case.compressor_command, f, case.t_amb_c, case.g_sol_w_per_m2, power)
     np.testing.assert_allclose(out["t_b_c"], bare, rtol=0, atol=1e-9)
     assert np.ptp(out["t_b_c"][-1]) > 0.1  # the fresh fraction matters: a real comparison
 
