@@ -11,7 +11,10 @@
 #                 Snakemake benchmark files (results/benchmarks/rules/*.tsv)       (target < 1024 MB)
 # plus the details of each run (the single-stage rerun keeps issue 7's 60 s target) and, under
 # clean_all.job_time, where the clean build's time goes: every job's wall seconds from its
-# benchmark file and the closed-loop batches' share of their sum. Takes
+# benchmark file and the closed-loop batches' share of their sum, and, under each run's
+# occupancy, how busy the two cores were (benchmarks/occupancy.py, from Snakemake's job stamps:
+# all_cores_busy_share near 1 means the run is work-bound, so no scheduling change can shorten
+# it). Takes
 # minutes: run it once, on an otherwise idle machine.
 #   benchmarks/pipeline.sh [RAW_FILE]   RAW_FILE (relative to the workflow) for (2) defaults to
 #   the first file of data/raw/gotion/manifest.json.
@@ -25,8 +28,10 @@ sys.path.insert(0, "tests")
 sys.path.insert(0, "benchmarks")
 import paper_helpers as h
 from machine import machine_info
+from occupancy import core_occupancy
 
 SNAKEMAKE = str(Path(".venv/bin/snakemake").resolve())
+CORES = 2  # the issue's machine; every run below is `snakemake -j2`
 CLEAN_TARGET_S, RERUN_TARGET_S, RERUN_P42A_TARGET_S, PEAK_RSS_TARGET_MB = 180.0, 60.0, 150.0, 1024.0
 
 
@@ -72,8 +77,11 @@ def timed(cmd, cwd):
         sys.stderr.write(proc.stdout[-3000:] + proc.stderr[-3000:])
         raise SystemExit(f"benchmark command failed: {' '.join(cmd)}")
     jobs = proc.stdout.count("Finished jobid") + proc.stderr.count("Finished jobid")
+    # how busy the cores were, from Snakemake's own job stamps (work-bound or schedule-bound)
+    occupancy = core_occupancy(proc.stdout + "\n" + proc.stderr, CORES)
     # ru_maxrss of children is the largest single process (snakemake or one job) so far
-    return {"wall_s": round(wall, 2), "peak_rss_mb": round(max(peak_kb, before) / 1024, 1), "jobs": jobs}
+    return {"wall_s": round(wall, 2), "peak_rss_mb": round(max(peak_kb, before) / 1024, 1), "jobs": jobs,
+            "occupancy": occupancy}
 
 
 def first_raw_file(wd: Path, dataset: str, fallback: str) -> str:
@@ -89,16 +97,16 @@ def first_raw_file(wd: Path, dataset: str, fallback: str) -> str:
 def rerun_after_change(wd: Path, raw: str) -> dict:
     path = wd / raw
     path.write_bytes(path.read_bytes() + b"\n")  # a change of content (trailing newline)
-    dry = subprocess.run([SNAKEMAKE, "-n", "-j2", "all"], cwd=wd, capture_output=True, text=True,
+    dry = subprocess.run([SNAKEMAKE, "-n", f"-j{CORES}", "all"], cwd=wd, capture_output=True, text=True,
                          env=h.sandbox_env(wd))
     rules = sorted(set(re.findall(r"^\s*(?:local)?rule (\w+):", dry.stdout + dry.stderr, flags=re.M)))
-    return {**timed([SNAKEMAKE, "-j2", "all"], wd), "changed_file": raw, "rules": rules}
+    return {**timed([SNAKEMAKE, f"-j{CORES}", "all"], wd), "changed_file": raw, "rules": rules}
 
 
 MACHINE = machine_info()  # before the runs: the load average of an idle machine
 with tempfile.TemporaryDirectory(prefix="ventreserve-bench-") as tmp:
     wd = h.make_sandbox(Path(tmp) / "wf", stages=None)
-    clean = timed([SNAKEMAKE, "-j2", "all"], wd)
+    clean = timed([SNAKEMAKE, f"-j{CORES}", "all"], wd)
     job_rss = job_peak_rss_mb(wd)
     clean_jobs = where_the_time_goes(job_column(wd, "s"))
     # (a) a raw file read by one stage only (GOTION: fade -> battery numbers -> paper), unless given
