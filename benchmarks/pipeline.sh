@@ -9,13 +9,13 @@
 #   rerun_p42a_s  wall time of the rerun after the P42A raw file changes [s] (target < 150 s)
 #   peak_rss_mb   largest max_rss of any job over all three runs [MB], from the jobs'
 #                 Snakemake benchmark files (results/benchmarks/rules/*.tsv)       (target < 1024 MB)
-# plus the details of each run (the single-stage rerun keeps issue 7's 60 s target) and, under
-# clean_all.job_time, where the clean build's time goes: every job's wall seconds from its
-# benchmark file and the closed-loop batches' share of their sum, and, under each run's
-# occupancy, how busy the two cores were (benchmarks/occupancy.py, from Snakemake's job stamps:
-# all_cores_busy_share near 1 means the run is work-bound, so no scheduling change can shorten
-# it). Takes
-# minutes: run it once, on an otherwise idle machine.
+# plus the details of each run (the single-stage rerun keeps issue 7's 60 s target) and:
+#   clean_all.job_time  where the clean build's time goes: every job's wall seconds from its
+#                       benchmark file and the closed-loop batches' share of their sum;
+#   <run>.occupancy     how busy the two cores were (benchmarks/occupancy.py, from Snakemake's
+#                       job stamps): all_cores_busy_share near 1 means the run is work-bound,
+#                       so no scheduling change can shorten it.
+# Takes minutes: run it once, on an otherwise idle machine.
 #   benchmarks/pipeline.sh [RAW_FILE]   RAW_FILE (relative to the workflow) for (2) defaults to
 #   the first file of data/raw/gotion/manifest.json.
 set -euo pipefail

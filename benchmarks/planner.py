@@ -1,10 +1,11 @@
 """Planner benchmark (issue 14): one CEM iteration's Eq. 8 costs (the surrogate rolled 96 steps
 for every sample of every run) with the controller's planner copy against the plain float32 copy
 (tests/control_helpers.py: the copy as it was before, tanh as sigmoid(2z) * 2 - 1 with new
-tensors for 2z and the sigmoid, coefficients recomputed at every step), the two alternated in one process so that both see the same machine. The costs of
-the two are bit-for-bit equal (checked here and by the tests). Writes
-results/benchmarks/planner.json: per batch, both medians and the median of the paired ratios
-planner / plain (below 1: the planner copy is faster).
+tensors for 2z and the sigmoid, coefficients recomputed at every step), the two alternated in
+one process so that both see the same machine. The costs of the two are bit-for-bit equal
+(checked here and by the tests). Writes results/benchmarks/planner.json: per batch, both
+medians and the median of the paired ratios planner / plain (below 1: the planner copy is
+faster).
 
     ./run.sh python benchmarks/planner.py [--batches 10 100] [--pairs 30]
     (needs models/surrogate.pt: ./run.sh snakemake -j1 models/surrogate.pt)
