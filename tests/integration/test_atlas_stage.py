@@ -32,7 +32,10 @@ def atlas_run(tmp_path_factory, repo_root, base_config):
 def test_summary_has_the_checked_columns_and_every_epw_site(atlas_run):
     _, out, _ = atlas_run
     summary = pd.read_csv(out.summary)
-    assert list(summary.columns) == stage.SUMMARY_COLUMNS
+    assert list(summary.columns) == stage.SUMMARY_COLUMNS + ["data_origin"]
+    # each site's row: the weakest of the cell's origin (published values) and its weather's (real TMY3)
+    assert (summary.data_origin == "published").all()
+    assert (pd.read_csv(out.table_csv).data_origin == "published").all()
     assert len(summary) == 16 and set(summary.source) == {"epw_tmy3_real"}
     assert (summary.hours == 8760).all()
     assert (summary.hours_erosion_decides <= summary.hours_over_limit_compliant).all()

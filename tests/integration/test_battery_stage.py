@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import pandas as pd
 import pytest
 
 from battery_helpers import load_battery_config, ns
@@ -89,6 +90,7 @@ def test_gotion_stage_on_the_full_sample(gotion_run):
     tmp_path, out, paths = gotion_run
     fade = json.loads(open(out.fade).read())
     assert fade["n_cells"] == 3 and fade["cycles"] == 1420 and fade["data_origin"] == "synthetic"
+    assert set(pd.read_csv(out.table).data_origin) == {"synthetic"}  # the capacity table says so itself
     truth = [c["fade_pct"] for c in gotion.SAMPLE_CELLS.values()]
     assert fade["fade_min_pct"] == pytest.approx(min(truth), abs=0.3)
     assert fade["fade_max_pct"] == pytest.approx(max(truth), abs=0.3)

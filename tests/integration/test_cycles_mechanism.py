@@ -28,7 +28,8 @@ def stage(base_config, repo_root, tmp_path_factory):
 
 def test_table_layout(stage, base_config):
     table, _ = stage
-    assert list(table.columns) == COLUMNS
+    assert list(table.columns) == COLUMNS + ["data_origin"]
+    assert (table.data_origin == "published").all()  # the published cell values run through the model
     assert set(table.cycle) == {"synthetic", "udds", "udds_event", "hwfet", "hwfet_event"}
     for _, rows in table.groupby("cycle"):
         assert list(rows.fresh_fraction) == base_config["mechanism"]["fresh_fractions"]

@@ -89,6 +89,7 @@ def test_both_models_precondition_in_minutes_and_agree_in_order(stage):
     assert summary["bare_air"]["precondition_time_s"] < 0.6 * summary["precondition_time_s"]
     traces = pd.read_csv(out.traces)
     assert set(traces.case) == {"energyplus", "energyplus_bare_air", "compact"}
+    assert set(traces.data_origin) == {"model"}  # engine and compact model runs, no measured data
     for case, tr in traces.groupby("case"):
         target_time = ep.precondition_time_s(tr.time_s, tr.t_air_c, summary["comfort_target_c"])
         expected = {"energyplus": summary["precondition_time_s"], "compact": summary["compact_precondition_time_s"],

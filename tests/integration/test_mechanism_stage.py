@@ -30,11 +30,13 @@ def test_stage_writes_outputs_and_ledger(tmp_path, repo_root, base_config):
     run_stage(params, SimpleNamespace(cell=str(cell)), out, tmp_path / "mechanism.log")
 
     summary = pd.read_csv(out.summary)
-    assert list(summary.columns) == SUMMARY_COLUMNS
+    assert list(summary.columns) == SUMMARY_COLUMNS + ["data_origin"]
     assert set(summary.plant) == {"shared", "decoupled"}
     assert len(summary) == 2 * len(base_config["mechanism"]["fresh_fractions"])
     gains = pd.read_csv(out.gains)
-    assert list(gains.columns) == ["k_cab_scale", "k_bat_scale", "t_b_peak_c"] and len(gains) == 9
+    assert list(gains.columns) == ["k_cab_scale", "k_bat_scale", "t_b_peak_c", "data_origin"] and len(gains) == 9
+    # the published cell values run through the model: both tables say so on every row
+    assert set(summary.data_origin) == set(gains.data_origin) == {"published"}
     records = {r["key"]: r for r in ledger.read_stage_numbers(out.numbers)}
     rec = records["mechanism.shared.f043.t_b_peak_c"]
     assert rec["value"] == pytest.approx(summary.query("plant == 'shared' and fresh_fraction == 0.43").t_b_peak_c.item(), rel=1e-5)

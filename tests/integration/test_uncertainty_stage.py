@@ -35,7 +35,8 @@ def unc_run(tmp_path_factory, base_config, published_cell):
 def test_table_columns_fractions_and_ordering(unc_run):
     out, params = unc_run
     table = pd.read_csv(out.table)
-    assert list(table.columns) == ["fresh_fraction", "quantity", "p2_5", "p50", "p97_5", "prob_over_40c"]
+    assert list(table.columns) == ["fresh_fraction", "quantity", "p2_5", "p50", "p97_5", "prob_over_40c",
+                                   "data_origin"]
     assert sorted(table.fresh_fraction.unique()) == [0.3, 0.43, 0.8]
     assert (table.p2_5 <= table.p50).all() and (table.p50 <= table.p97_5).all()
     assert table.prob_over_40c.between(0, 1).all()

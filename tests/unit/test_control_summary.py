@@ -71,7 +71,8 @@ def test_study_runs_cover_policies_cases_and_seeds_and_split_into_jobs(base_conf
 
 def test_summary_stage_writes_every_output_from_study_results(base_config, tmp_path):
     """The summary on fabricated per-run results (no simulation): every file and the ledger
-    keys the paper reads exist, the seed CSV has exactly the issue's columns."""
+    keys the paper reads exist, the seed CSV has exactly the issue's columns plus the data origin,
+    and every table says the weakest origin of its runs (one synthetic study makes all synthetic)."""
     import json
     from types import SimpleNamespace
 
@@ -86,7 +87,8 @@ def test_summary_stage_writes_every_output_from_study_results(base_config, tmp_p
         rows, recs = [], []
         for r in stage.study_runs(params, study):
             row = {**r, **_row(r["policy"], r["seed"], 39.0 + rng.uniform(0, 1.2)), "precondition_energy_kwh": 0.5,
-                   "departure_t_b0_c": 28.5, "departure_t_op0_c": 24.0, "data_origin": "model"}
+                   "departure_t_b0_c": 28.5, "departure_t_op0_c": 24.0,
+                   "data_origin": "synthetic" if study == "wb_sweep" else "model"}
             rows.append(row)
             recs.append(pd.DataFrame({"time_s": [0.0, 5.0], "t_b_c": [28.5, 28.6], "run_id": r["run_id"]}))
         j, p = tmp_path / f"{study}_0.json", tmp_path / f"{study}_0.parquet"
@@ -111,8 +113,11 @@ def test_summary_stage_writes_every_output_from_study_results(base_config, tmp_p
                                                 surrogate_metrics=str(tmp_path / "sur.json")),
                         SimpleNamespace(**out), str(tmp_path / "log.txt"))
     seeds = pd.read_csv(out["ablation_seeds"])
+    # issue 10's columns, then the data origin of every row (the runs' and the surrogate's weakest)
     assert list(seeds.columns) == ["policy", "seed", "t_b_max_c", "co2_peak_ppm", "t_op_rmse_c", "drive_energy_kwh",
-                                   "battery_ok", "health_ok", "comfort_ok", "feasible"]
+                                   "battery_ok", "health_ok", "comfort_ok", "feasible", "data_origin"]
+    for name in names:
+        assert set(pd.read_csv(out[name]).data_origin) <= {"synthetic"}, name
     assert len(seeds) == 7 * 2 and set(seeds.policy) == set(stage.POLICIES)
     assert len(pd.read_csv(out["robustness"])) == 21
     keys = {r["key"] for r in ledger.read_stage_numbers(out["numbers"])}

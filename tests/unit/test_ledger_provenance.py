@@ -98,3 +98,38 @@ def test_content_hash_leaves_the_control_batch_wall_time_out(tmp_path):
     assert ledger.content_sha256(p) == ledger.content_sha256(q)
     q.write_text(json.dumps([{**run, "t_b_max_c": 39.76, "batch_wall_time_s": 289.1}]))
     assert ledger.content_sha256(p) != ledger.content_sha256(q)
+
+
+def test_result_table_carries_its_data_origin_on_every_row(tmp_path):
+    """Data honesty: a result CSV made from an embedded sample says so in the file itself."""
+    import pandas as pd
+
+    table = pd.DataFrame({"fresh_fraction": [0.3, 0.43], "t_b_peak_c": [39.96, 40.02]})
+    out = tmp_path / "results" / "summary.csv"
+    ledger.write_table_csv(out, table, "synthetic")
+    back = pd.read_csv(out)
+    assert list(back.columns) == ["fresh_fraction", "t_b_peak_c", "data_origin"]
+    assert (back.data_origin == "synthetic").all()
+    assert back.drop(columns="data_origin").equals(table)
+    # a table with one origin per row (the atlas: per site) keeps them
+    per_site = table.assign(data_origin=["real", "synthetic"])
+    ledger.write_table_csv(out, per_site)
+    assert pd.read_csv(out).data_origin.tolist() == ["real", "synthetic"]
+
+
+@pytest.mark.parametrize("origin, column, message", [
+    ("sample", None, "unknown data_origin"),
+    (None, None, "no data_origin given"),
+    (None, ["real", "made-up"], "unknown data_origin"),
+    ("real", ["real", "synthetic"], "is not 'real'"),
+])
+def test_result_table_with_a_wrong_origin_is_refused_and_not_written(tmp_path, origin, column, message):
+    import pandas as pd
+
+    table = pd.DataFrame({"t_b_peak_c": [39.96, 40.02]})
+    if column is not None:
+        table = table.assign(data_origin=column)
+    out = tmp_path / "summary.csv"
+    with pytest.raises(ValueError, match=message):
+        ledger.write_table_csv(out, table, origin)
+    assert list(tmp_path.iterdir()) == []

@@ -157,6 +157,24 @@ def atomic_write_text(path, text: str) -> None:
         raise
 
 
+def write_table_csv(path, table, data_origin: str | None = None, float_format: str | None = "%.6g") -> None:
+    """Write a result table as CSV (atomically) with a last column ``data_origin`` on every row,
+    so that a table made from an embedded sample says ``synthetic`` wherever it is opened, not
+    only in the ledger. ``data_origin`` None: the table carries the column already (one origin
+    per row, e.g. per site); a table that has it and is given one must agree with it."""
+    present = set(table["data_origin"]) if "data_origin" in table.columns else None
+    if data_origin is None and present is None:
+        raise ValueError(f"{path}: no data_origin given and the table has no data_origin column")
+    if data_origin is not None and present is not None and present - {data_origin}:
+        raise ValueError(f"{path}: the table's data_origin {sorted(present)} is not {data_origin!r}")
+    unknown = sorted((present if data_origin is None else {data_origin}) - ORIGINS)
+    if unknown:
+        raise ValueError(f"{path}: unknown data_origin {unknown}; expected one of {sorted(ORIGINS)}")
+    origins = table["data_origin"] if data_origin is None else data_origin
+    out = table.drop(columns="data_origin", errors="ignore").assign(data_origin=origins)
+    atomic_write_text(path, out.to_csv(index=False, float_format=float_format))
+
+
 def write_json(path, obj) -> None:
     atomic_write_text(path, json.dumps(obj, indent=2, sort_keys=False, default=_json_default) + "\n")
 

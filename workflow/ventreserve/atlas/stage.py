@@ -100,16 +100,18 @@ def run_stage(params, input, output, log_path, rule="atlas"):
         labels = {s.site: s.label for s in sites}
         f_hi, f_lo = float(atlas_cfg["compliant_fresh_fraction"]), float(atlas_cfg["low_fresh_fraction"])
 
-        ledger.atomic_write_text(output.summary, table.to_csv(index=False, float_format="%.6g"))
-        ledger.atomic_write_text(output.table_csv, table.assign(label=table.site.map(labels)).to_csv(
-            index=False, float_format="%.6g"))
+        cell_origin = plant.cell.get("data_origin", "user")
+        by_site = {s.site: s for s in sites}
+        # each site's row: the weakest of the cell fit's origin and its weather's
+        origins = table.site.map(lambda s: ledger.combine_origins(cell_origin, by_site[s].origin))
+        ledger.write_table_csv(output.summary, table.assign(data_origin=origins))
+        ledger.write_table_csv(output.table_csv, table.assign(label=table.site.map(labels), data_origin=origins))
         ledger.atomic_write_text(output.table_tex, latex_table(table, labels, f_hi, f_lo, limit_c))
         tmp = Path(output.hourly).with_name(f".{Path(output.hourly).name}.tmp")
         hourly.assign(label=hourly.site.map(labels)).to_parquet(tmp, index=False)
         tmp.replace(output.hourly)
         log.info("summary:\n%s", table.to_string(index=False))
 
-        cell_origin = plant.cell.get("data_origin", "user")
         records = []
         common = {"atlas": atlas_cfg, "stress_case": params["stress_case"], "t_op_set_c": params["t_op_set_c"]}
         shared = [
@@ -123,7 +125,6 @@ def run_stage(params, input, output, log_path, rule="atlas"):
         ]
         records += ledger.make_records("atlas", rule, shared, [input.cell], common,
                                        ledger.combine_origins(cell_origin, "model"))
-        by_site = {s.site: s for s in sites}
         for row in table.itertuples():
             site = by_site[row.site]
             key = f"atlas.site.{ledger_slug(row.site)}"

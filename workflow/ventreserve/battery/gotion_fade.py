@@ -151,7 +151,7 @@ def run_stage(params, input, output, log_path, rule="gotion_fade"):
         table = pd.concat([pd.DataFrame({"cell": name, "cycle": c["cycle"], "capacity_ah": c["capacity_ah"],
                                          "soh_pct": c["soh_pct"]}) for name, c in result["cells"].items()],
                           ignore_index=True)
-        ledger.atomic_write_text(output.table, table.to_csv(index=False, float_format="%.6g"))
+        ledger.write_table_csv(output.table, table, book.origin)
         ledger.write_json(output.fade, result)
 
         level = int(round(float(cfg["confidence_level"]) * 100))

@@ -50,7 +50,7 @@ def write_study_table(out, table: pd.DataFrame, module: str, argv, config_path: 
     argv = sys.argv[1:] if argv is None else list(argv)
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    ledger.atomic_write_text(out, table.to_csv(index=False, float_format="%.6g"))
+    ledger.write_table_csv(out, table)
     inputs = [config_path, model_path, params["plant"]["battery"]["cell_params_file"]]
     ledger.write_json(out.with_name(out.name + ".provenance.json"), {
         "table": str(out), "command": ["python", "-m", module, *argv],

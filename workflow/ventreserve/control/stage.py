@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import time
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -219,8 +220,6 @@ def seed_means(df: pd.DataFrame, by: str) -> pd.DataFrame:
     return out.reset_index()
 
 
-def _write_csv(path, df):
-    ledger.atomic_write_text(path, df.to_csv(index=False, float_format="%.6g"))
 
 
 def summary_stage(params, input, output, log_path):
@@ -228,6 +227,9 @@ def summary_stage(params, input, output, log_path):
         c = params["control"]
         primary = controller_seeds(params)[0]
         res = _load_results(input.results)
+        metrics = json.loads(Path(input.surrogate_metrics).read_text())
+        origin = ledger.combine_origins(*res.data_origin.unique(), metrics["data_origin"])
+        _write_csv = partial(ledger.write_table_csv, data_origin=origin)  # every table says its origin
         abl = res[res.study == "ablation"].rename(columns={"name": "policy_row"})
         abl = abl.assign(policy=abl.policy_row)
         table4 = abl[abl.policy.isin(POLICIES)]
@@ -278,12 +280,10 @@ def summary_stage(params, input, output, log_path):
             wb_rows = pd.DataFrame(columns=["key", "policy", "battery_per_k2h"] + METRICS + GATES)
         _write_csv(output.wb_sweep, wb_rows)
 
-        metrics = json.loads(Path(input.surrogate_metrics).read_text())
         numbers = _numbers(table4, means, rob, summ, comp_rows, wb_rows, ext_means, metrics, c, pattern)
-        origins = list(res.data_origin.unique()) + [metrics["data_origin"]]
         records = ledger.make_records(stage="control", rule="control_summary", numbers=numbers,
                                       inputs=list(input.results) + [input.surrogate_metrics],
-                                      params={"control": c}, data_origin=ledger.combine_origins(*origins))
+                                      params={"control": c}, data_origin=origin)
         ledger.write_stage_numbers(output.numbers, records)
         log.info("wrote %d ledger records", len(records))
 

@@ -275,8 +275,7 @@ def run_stage(params, input, output, log_path, rule="energyplus_crosscheck"):
             "run_dir": str(run.out_dir),
         }
         ledger.write_json(output.json, summary)
-        ledger.atomic_write_text(output.traces, pd.concat(traces, ignore_index=True).to_csv(index=False,
-                                                                                            float_format="%.6g"))
+        ledger.write_table_csv(output.traces, pd.concat(traces, ignore_index=True), "model")
 
         note_ratio = "EnergyPlus preconditioning time over the compact cabin model's, same soak, forcing and bus"
         numbers = [

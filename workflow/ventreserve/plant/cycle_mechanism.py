@@ -72,7 +72,8 @@ def run_stage(params, input, output, log_path, rule="mechanism_cycles"):
         mech, drive_cfg = params["mechanism"], params["drive_cycles"]
         fractions = list(mech["fresh_fractions"])
         table = run(plant, case, fractions, drive_cfg, mech["battery_limit_c"])
-        ledger.atomic_write_text(output.csv, table.to_csv(index=False, float_format="%.6g"))
+        origin = ledger.combine_origins(plant.cell.get("data_origin", "user"), "model")
+        ledger.write_table_csv(output.csv, table, origin)
         log.info("mechanism under drive cycles:\n%s", table.to_string(index=False))
         numbers = []
         for name, rows in table[table.cycle != SYNTHETIC].groupby("cycle", sort=False):
@@ -94,7 +95,6 @@ def run_stage(params, input, output, log_path, rule="mechanism_cycles"):
                     (f"mechanism.cycle.{name}.{k}.q_bat_mean_w", float(row.q_bat_mean_w), "W"),
                     (f"mechanism.cycle.{name}.{k}.q_cab_mean_w", float(row.q_cab_mean_w), "W"),
                 ]
-        origin = ledger.combine_origins(plant.cell.get("data_origin", "user"), "model")
         records = ledger.make_records(
             stage="mechanism_cycles", rule=rule, numbers=numbers, inputs=[input.cell],
             params={"stress_case": params["stress_case"], "mechanism": mech, "drive_cycles": drive_cfg},

@@ -137,8 +137,9 @@ def run_stage(params, input, output, log_path, rule="mechanism"):
         gains = gain_study(plant, case, mech["gain_study_fresh_fraction"], mech["gain_scales"])
         for path in (output.summary, output.gains, output.traces):
             Path(path).parent.mkdir(parents=True, exist_ok=True)
-        ledger.atomic_write_text(output.summary, summary.to_csv(index=False, float_format="%.6g"))
-        ledger.atomic_write_text(output.gains, gains.to_csv(index=False, float_format="%.6g"))
+        origin = ledger.combine_origins(plant.cell.get("data_origin", "user"), "model")
+        ledger.write_table_csv(output.summary, summary, origin)
+        ledger.write_table_csv(output.gains, gains, origin)
         tmp = Path(output.traces).with_suffix(".parquet.tmp")
         pd.concat(traces, ignore_index=True).to_parquet(tmp, index=False)
         tmp.replace(output.traces)
@@ -200,7 +201,6 @@ def run_stage(params, input, output, log_path, rule="mechanism"):
             ("stress.co2_limit_ppm", float(mech["co2_limit_ppm"]), "ppm"),
             ("stress.mechanism_t_b0_c", case.t_b0_c, "degC"),
         ]
-        origin = ledger.combine_origins(plant.cell.get("data_origin", "user"), "model")
         records = ledger.make_records(
             stage="mechanism", rule=rule, numbers=numbers, inputs=[input.cell],
             params={"stress_case": params["stress_case"], "mechanism": mech, "t_op_set_c": params["t_op_set_c"],

@@ -335,11 +335,11 @@ def run_stage(params, input, output, log_path, rule="uncertainty"):
                  sensitivity(draws, "shared.f043.t_b_peak_c").to_string())
         table = band_table(draws, unc["fresh_fractions"], limit_c)
         bands = all_bands(draws)
-        ledger.atomic_write_text(output.table, table.to_csv(index=False, float_format="%.6g"))
-        ledger.atomic_write_text(output.bands, bands.to_csv(index=False, float_format="%.6g"))
+        origin = ledger.combine_origins(cell.get("data_origin", "user"), "model")
+        ledger.write_table_csv(output.table, table, origin)
+        ledger.write_table_csv(output.bands, bands, origin)
         log.info("bands:\n%s", table.to_string(index=False))
 
-        origin = ledger.combine_origins(cell.get("data_origin", "user"), "model")
         note = (f"95 % Monte Carlo band, {info['draws']} draws (seed {params['seed']}): cell (C, hA, R0) "
                 f"~ normal({info['covariance']}), calibrated unknowns uniform in uncertainty.unknowns")
         numbers = []
