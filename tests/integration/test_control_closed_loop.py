@@ -153,6 +153,20 @@ def test_config_gates_give_table4_pattern_on_table4_numbers(base_config, policy)
     assert g["feasible"] == all(expected)
 
 
+def test_held_actions_are_the_repeated_samples_bit_for_bit():
+    """Issue 14: the planner's step actions, built by torch (cast first, then repeated), are the
+    bits of the straightforward numpy repeat, transpose and float32 cast, so no cost changes."""
+    from ventreserve.control.controller import held_actions
+
+    samples = np.random.default_rng(5).uniform(0.0, 1.0, (4, 16, 8, 3))
+    samples[0, 0, 0] = [1.0 / 3.0, 0.1, np.nextafter(0.5, 1.0)]  # values float32 must round
+    u = held_actions(samples, 12)
+    ref = np.ascontiguousarray(np.repeat(samples, 12, axis=2).transpose(2, 0, 1, 3), dtype=np.float32)
+    assert u.dtype == torch.float32 and u.shape == (96, 4, 16, 3) and u.is_contiguous()
+    assert np.array_equal(u.numpy(), ref)
+    assert torch.equal(u[11], u[0]) and not torch.equal(u[12], u[11])  # held for 12 steps, then the next
+
+
 def test_planner_copy_is_the_surrogate_in_float32_with_tanh_as_a_sigmoid(tiny_model):
     """The planner's copy swaps torch's slow float32 tanh for 2 sigmoid(2x) - 1: the same
     function to float32 rounding, and no tanh layer left; the projection's model is untouched."""

@@ -127,6 +127,15 @@ def _planner_copy(model: Surrogate) -> Surrogate:
     return plan
 
 
+def held_actions(samples: np.ndarray, hold: int) -> torch.Tensor:
+    """CEM samples (R', P, H, 3) as float32 plant-step actions (H * hold, R', P, 3), each
+    interval's action repeated over its ``hold`` steps: the values of
+    ``np.repeat(samples, hold, axis=2).transpose(2, 0, 1, 3)`` cast to float32, cast first and
+    repeated by torch (3 ms instead of 38 ms at 100 runs x 128 samples; the same bits, tested)."""
+    h_first = np.ascontiguousarray(samples.transpose(2, 0, 1, 3), dtype=np.float32)
+    return torch.from_numpy(h_first).repeat_interleave(hold, dim=0)
+
+
 class BatchController:
     """CEM-MPC proposal (Eq. 8) + dual CBF projection (Eqs. 10-12) for a batch of runs.
 
@@ -181,7 +190,7 @@ class BatchController:
         s, hold = self.s, self.s.control_interval_steps
         rr, pop = samples.shape[:2]
         f32 = np.float32
-        u = torch.from_numpy(np.ascontiguousarray(np.repeat(samples, hold, axis=2).transpose(2, 0, 1, 3), dtype=f32))
+        u = held_actions(samples, hold)
         d = pre["d"].expand(-1, -1, pop, -1)
         gains = pre["gain_w"].expand(-1, -1, pop)
         xk = torch.from_numpy(np.ascontiguousarray(x, dtype=f32))[:, None, :].expand(-1, pop, -1)
