@@ -99,7 +99,9 @@ def rerun_after_change(wd: Path, raw: str) -> dict:
     path.write_bytes(path.read_bytes() + b"\n")  # a change of content (trailing newline)
     dry = subprocess.run([SNAKEMAKE, "-n", f"-j{CORES}", "all"], cwd=wd, capture_output=True, text=True,
                          env=h.sandbox_env(wd))
-    rules = sorted(set(re.findall(r"^\s*(?:local)?rule (\w+):", dry.stdout + dry.stderr, flags=re.M)))
+    # checkpoints too: the dry run prints a fetch as "localcheckpoint fetch_p42a:"
+    started = re.findall(r"^\s*(?:local)?(?:rule|checkpoint) (\w+):", dry.stdout + dry.stderr, flags=re.M)
+    rules = sorted(set(started))
     return {**timed([SNAKEMAKE, f"-j{CORES}", "all"], wd), "changed_file": raw, "rules": rules}
 
 
