@@ -150,12 +150,13 @@ def main(argv=None):
     except ValueError as err:
         print(f"error: {err}", file=sys.stderr)
         return 1
+    version = ledger.code_version()  # before the write: a table tracked in git would mark the tree dirty
     ledger.write_table_csv(a.out, result)
     ledger.write_json(Path(a.out).with_name(Path(a.out).name + ".provenance.json"), {
         "table": str(a.out), "command": ["python", "-m", "ventreserve.control.barrier_energy",
                                          *(sys.argv[1:] if argv is None else argv)],
         "inputs": ledger.hash_inputs([str(path) for _, path in a.tables] + [a.claims]),
-        "code_version": ledger.code_version(), "data_origin": ledger.combine_origins(*result.data_origin),
+        "code_version": version, "data_origin": ledger.combine_origins(*result.data_origin),
         "written_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")})
     print(result.round(2).to_string(index=False))
     if a.figure:

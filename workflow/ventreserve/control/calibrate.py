@@ -49,12 +49,13 @@ def write_study_table(out, table: pd.DataFrame, module: str, argv, config_path: 
     (synthetic when the cell fit came from a sample)."""
     argv = sys.argv[1:] if argv is None else list(argv)
     out = Path(out)
+    version = ledger.code_version()  # before the write: a table tracked in git would mark the tree dirty
     out.parent.mkdir(parents=True, exist_ok=True)
     ledger.write_table_csv(out, table)
     inputs = [config_path, model_path, params["plant"]["battery"]["cell_params_file"]]
     ledger.write_json(out.with_name(out.name + ".provenance.json"), {
         "table": str(out), "command": ["python", "-m", module, *argv],
-        "inputs": ledger.hash_inputs(inputs), "code_version": ledger.code_version(),
+        "inputs": ledger.hash_inputs(inputs), "code_version": version,
         "data_origin": ledger.combine_origins(*sorted(set(table["data_origin"]))),
         "written_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")})
 
