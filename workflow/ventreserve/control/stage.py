@@ -353,6 +353,9 @@ DEVIATION_NOTES: dict[str, str] = {
     "alone and the comfort barrier never binds: this row equals the proposed run (comfort passes; paper 1.97 C "
     "fails); a lower w_T with a tighter comfort barrier ties on the proposed row and gives this row's comfort "
     "failure, but not the rest of Table 4's pattern (docs/control.md, Calibration), see docs/control.md Deviations",
+    "control.battery_cbf_only.drive_energy_kwh": "about the proposed run's energy (.seed_min / .seed_max): at the "
+    "calibrated w_T the comfort barrier hardly acts; in the paper dropping it saves 6.8 % of the proposed energy "
+    "(it acts there), as at the tied calibration (docs/control.md, 'What Table 4's energy column says')",
     "control.no_cbf.t_op_rmse_c": "comfort barrier not needed with the calibrated w_T (see "
     "control.battery_cbf_only.t_op_rmse_c): no-CBF fails the battery only (paper: battery and comfort)",
     "control.comfort_cbf_only.t_b_max_c": "fails the battery gate as in Table 4 by tens of mK (the .seed_min / "
