@@ -70,6 +70,7 @@ def test_table_and_hourly_distribution(atlas_run):
     assert r"\toprule" in tex and "Phoenix (AZ)" in tex and tex.count(r"\\") == 17
     hourly = pd.read_parquet(out.hourly)
     assert len(hourly) == 16 * 8760
+    assert ledger.parquet_data_origin(out.hourly) == "published"  # published cell values x real TMY3
     np.testing.assert_allclose(hourly.reserve_lost_k, hourly.t_b_peak_compliant_c - hourly.t_b_peak_low_floor_c)
 
 

@@ -62,6 +62,7 @@ def test_p42a_ledger_records_trace_to_raw_hashes(p42a_run):
         assert records[key]["data_origin"] == "synthetic"
         assert ledger.sha256_file(paths[0]) in records[key]["inputs"].values()
     assert records["p42a.r0_mohm"]["value"] == pytest.approx(21.1, rel=0.03)
+    assert ledger.parquet_data_origin(out.trace) == "synthetic"  # the fit trace says so itself
 
 
 @pytest.mark.slow

@@ -240,7 +240,7 @@ def test_fmu_refuses_a_foreign_guid(fmu_path, tmp_path):
 def test_replay_stage_end_to_end(fmu_cfg, fmu_path, plant, tmp_path):
     case = scenario.StressCase.from_config(fmu_cfg["stress_case"])
     run_path = tmp_path / "runs" / "proposed.parquet"
-    replay.write_parquet(replay.record_scenario_run(plant, case, 0.43), run_path, {"data_origin": "synthetic"})
+    ledger.write_table_parquet(run_path, replay.record_scenario_run(plant, case, 0.43), "synthetic")
     report = tmp_path / "build.json"
     ledger.write_json(report, {"compiler": build.gcc_version(), "variables_by_causality": {}})
     params = {"plant": fmu_cfg["plant"], "fmu": fmu_cfg["fmu"],
@@ -281,7 +281,7 @@ def test_replay_follows_a_fixed_air_fmu(fmu_cfg, tmp_path):
     fixed_plant = plant_for(fmu_cfg, operative=False)
     run = replay.record_scenario_run(fixed_plant, scenario.StressCase.from_config(fmu_cfg["stress_case"]), 0.43)
     run_path = tmp_path / "run.parquet"
-    replay.write_parquet(run.iloc[:240].reset_index(drop=True), run_path)
+    ledger.write_table_parquet(run_path, run.iloc[:240].reset_index(drop=True), "model")
     comfort = {"t_op_set_c": t_op_set_for(fmu_cfg), "settling_s": 0.0}
     summary, _ = replay.replay(fixed_fmu, run_path, fmu_cfg["plant"], cell_for(fmu_cfg), fmu_cfg["fmu"], comfort)
     assert summary["cabin_target"] == "fixed_air" and summary["fmu_t_op_set_c"] is None

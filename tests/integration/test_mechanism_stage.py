@@ -37,6 +37,7 @@ def test_stage_writes_outputs_and_ledger(tmp_path, repo_root, base_config):
     assert list(gains.columns) == ["k_cab_scale", "k_bat_scale", "t_b_peak_c", "data_origin"] and len(gains) == 9
     # the published cell values run through the model: both tables say so on every row
     assert set(summary.data_origin) == set(gains.data_origin) == {"published"}
+    assert ledger.parquet_data_origin(out.traces) == "published"
     records = {r["key"]: r for r in ledger.read_stage_numbers(out.numbers)}
     rec = records["mechanism.shared.f043.t_b_peak_c"]
     assert rec["value"] == pytest.approx(summary.query("plant == 'shared' and fresh_fraction == 0.43").t_b_peak_c.item(), rel=1e-5)

@@ -126,6 +126,7 @@ def test_summary_stage_writes_every_output_from_study_results(base_config, tmp_p
               "control.robustness.feasible_pct", "control.saving_vs_fixed_max_pct", "control.table4_pattern_n_seeds"):
         assert k in keys, k
     assert len(pd.read_parquet(out["run_proposed"])) == 2
+    assert ledger.parquet_data_origin(out["run_proposed"]) == "model"  # the run's own origin (an ablation run)
 
 
 def test_runs_with_equal_overrides_share_one_batch_and_overrides_reach_the_settings(base_config):

@@ -133,3 +133,21 @@ def test_result_table_with_a_wrong_origin_is_refused_and_not_written(tmp_path, o
     with pytest.raises(ValueError, match=message):
         ledger.write_table_csv(out, table, origin)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_parquet_table_records_its_data_origin_in_the_schema(tmp_path):
+    import pandas as pd
+    import pyarrow.parquet as pq
+
+    table = pd.DataFrame({"time_s": [0.0, 5.0], "t_b_c": [32.6, 32.7]})
+    out = tmp_path / "results" / "traces.parquet"
+    ledger.write_table_parquet(out, table, "synthetic", {"source": "stress case"})
+    assert pd.read_parquet(out).equals(table)  # readers of the columns see no change
+    assert ledger.parquet_data_origin(out) == "synthetic"
+    assert pq.read_schema(out).metadata[b"source"] == b"stress case"
+    plain = tmp_path / "plain.parquet"
+    table.to_parquet(plain, index=False)
+    assert ledger.parquet_data_origin(plain) is None and ledger.parquet_data_origin(plain, "model") == "model"
+    with pytest.raises(ValueError, match="unknown data_origin"):
+        ledger.write_table_parquet(tmp_path / "bad.parquet", table, "sample")
+    assert not (tmp_path / "bad.parquet").exists() and not list(tmp_path.glob(".*.tmp"))

@@ -175,6 +175,45 @@ def write_table_csv(path, table, data_origin: str | None = None, float_format: s
     atomic_write_text(path, out.to_csv(index=False, float_format=float_format))
 
 
+def write_table_parquet(path, table, data_origin: str, metadata: dict | None = None) -> None:
+    """Write a result table as Parquet (atomically) with ``data_origin`` (and any further string
+    ``metadata``) in the file's schema metadata: the Parquet counterpart of
+    :func:`write_table_csv`'s column, read back by :func:`parquet_data_origin` (readers of the
+    columns see no change)."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    if data_origin not in ORIGINS:
+        raise ValueError(f"{path}: unknown data_origin {data_origin!r}; expected one of {sorted(ORIGINS)}")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    arrow = pa.Table.from_pandas(table, preserve_index=False)
+    extra = {**(metadata or {}), "data_origin": data_origin}
+    arrow = arrow.replace_schema_metadata({**(arrow.schema.metadata or {}),
+                                           **{k.encode(): str(v).encode() for k, v in extra.items()}})
+    tmp = path.with_name(f".{path.name}.tmp")
+    try:
+        pq.write_table(arrow, tmp)
+        tmp.replace(path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def parquet_data_origin(path, default: str | None = None) -> str | None:
+    """The ``data_origin`` a Parquet file's schema metadata records (:func:`write_table_parquet`),
+    else ``default``."""
+    import pyarrow.parquet as pq
+
+    origin = (pq.read_schema(path).metadata or {}).get(b"data_origin")
+    if origin is None:
+        return default
+    origin = origin.decode()
+    if origin not in ORIGINS:
+        raise ValueError(f"{path}: unknown data_origin {origin!r} in its Parquet metadata")
+    return origin
+
+
 def write_json(path, obj) -> None:
     atomic_write_text(path, json.dumps(obj, indent=2, sort_keys=False, default=_json_default) + "\n")
 

@@ -107,9 +107,8 @@ def run_stage(params, input, output, log_path, rule="atlas"):
         ledger.write_table_csv(output.summary, table.assign(data_origin=origins))
         ledger.write_table_csv(output.table_csv, table.assign(label=table.site.map(labels), data_origin=origins))
         ledger.atomic_write_text(output.table_tex, latex_table(table, labels, f_hi, f_lo, limit_c))
-        tmp = Path(output.hourly).with_name(f".{Path(output.hourly).name}.tmp")
-        hourly.assign(label=hourly.site.map(labels)).to_parquet(tmp, index=False)
-        tmp.replace(output.hourly)
+        ledger.write_table_parquet(output.hourly, hourly.assign(label=hourly.site.map(labels)),
+                                   ledger.combine_origins(*origins.unique()))
         log.info("summary:\n%s", table.to_string(index=False))
 
         records = []

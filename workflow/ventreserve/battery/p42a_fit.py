@@ -323,10 +323,7 @@ def run_stage(params, input, output, log_path, rule="p42a_fit"):
             "t_meas_c": t["temp_c"], "t_fit_c": fit.fitted_c[j]}) for j, (p, t) in enumerate(zip(chosen, tests))],
             ignore_index=True)
         trace["residual_c"] = trace["t_meas_c"] - trace["t_fit_c"]
-        Path(output.trace).parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(output.trace).with_suffix(".parquet.tmp")
-        trace.to_parquet(tmp, index=False)
-        tmp.replace(output.trace)
+        ledger.write_table_parquet(output.trace, trace, used_origin)
         ledger.write_json(output.fit, doc)
 
         lo = {k: v[0] for k, v in fit.ci.items()}

@@ -140,10 +140,8 @@ def batch_stage(params, input, output, log_path, study: str, job: int):
         log.info("%s job %d: %d runs", study, job, len(runs))
         done = execute_runs(params, input.model, runs, log)
         frames = [rec.assign(run_id=res["run_id"]) for rec, res in done]
-        Path(output.runs).parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(output.runs).with_name(f".{Path(output.runs).name}.tmp")
-        pd.concat(frames, ignore_index=True).to_parquet(tmp, index=False)
-        tmp.replace(output.runs)
+        ledger.write_table_parquet(output.runs, pd.concat(frames, ignore_index=True),
+                                   ledger.combine_origins(*(res["data_origin"] for _, res in done)))
         ledger.write_json(output.results, [res for _, res in done])
         for _, res in done:
             log.info("%s %s seed %d: T_b %.3f C, CO2 %.0f ppm, RMSE %.3f C, %.4f kWh, CBF %s", res["name"],
@@ -152,10 +150,7 @@ def batch_stage(params, input, output, log_path, study: str, job: int):
 
 
 def _write_run(record, result, parquet_path, json_path):
-    Path(parquet_path).parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(parquet_path).with_name(f".{Path(parquet_path).name}.tmp")
-    record.to_parquet(tmp, index=False)
-    tmp.replace(parquet_path)
+    ledger.write_table_parquet(parquet_path, record, result["data_origin"])
     ledger.write_json(json_path, result)
 
 

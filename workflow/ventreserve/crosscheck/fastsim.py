@@ -17,7 +17,6 @@ no battery-efficiency map.
 from __future__ import annotations
 
 import math
-import os
 from importlib.metadata import version
 
 import numpy as np
@@ -380,10 +379,8 @@ def run_stage(params, input, output, log_path, rule="fastsim_crosscheck"):
         for note in out["notes"]:
             log.info("note: %s", note)
         ledger.write_json(output.json, out)
-        tmp = f"{output.traces}.tmp"
-        traces.to_parquet(tmp, index=False)
-        os.replace(tmp, output.traces)
         origin = ledger.combine_origins(plant.cell.get("data_origin", "user"), "model")
+        ledger.write_table_parquet(output.traces, traces, origin)
         records = ledger.make_records(stage="fastsim", rule=rule, numbers=ledger_numbers(out), inputs=[input.cell],
                                       params={"fastsim": cfg["fastsim"], "drive_cycles": cfg["drive_cycles"],
                                               "stress_case": params["stress_case"]}, data_origin=origin)

@@ -141,10 +141,7 @@ def run_nasa_hot_sites(params, input, output, log_path):
         stats["data_origin"] = manifest["data_origin"]
         stats["note"] = manifest["note"]
         stats["labels"] = {s["name"]: s["label"] for s in cfg["sites"]}
-        Path(output.table).parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(output.table).with_name(f".{Path(output.table).name}.tmp")
-        table.to_parquet(tmp, index=False)
-        tmp.replace(output.table)
+        ledger.write_table_parquet(output.table, table, manifest["data_origin"])
         ledger.write_json(output.stats, stats)
         tot = stats["total"]
         numbers = [
@@ -200,10 +197,7 @@ def run_prepare_kuleuven(params, input, output, log_path):
             sessions.update(found)
         table = kul.resample_sessions(sessions, cfg["resample_s"])
         requests_ = kul.grid_requests(table)
-        Path(output.table).parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(output.table).with_name(f".{Path(output.table).name}.tmp")
-        table.to_parquet(tmp, index=False)
-        tmp.replace(output.table)
+        ledger.write_table_parquet(output.table, table, manifest["data_origin"])
         ledger.write_json(output.requests, {"data_origin": manifest["data_origin"], "grid_points": requests_,
                                             "resample_s": cfg["resample_s"], "archive_report": reports})
         log.info("%d sessions -> %d rows at %s s; %d grid points", len(sessions), len(table), cfg["resample_s"],
@@ -244,10 +238,7 @@ def run_merge_kuleuven(params, input, output, log_path):
         extra = wx_manifest.get("extra") or {}
         stats = kul.merge_stats(merged, cfg["modes"], len(req["grid_points"]), extra.get("download_failures", 0))
         origin = ledger.combine_origins(tel_manifest["data_origin"], wx_manifest["data_origin"])
-        Path(output.merged).parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(output.merged).with_name(f".{Path(output.merged).name}.tmp")
-        merged.to_parquet(tmp, index=False)
-        tmp.replace(output.merged)
+        ledger.write_table_parquet(output.merged, merged, origin)
         manifest = {"name": "KU Leuven BEV + NASA POWER weather-coupled dataset (ventreserve rebuild)",
                     "data_origin": origin, "telemetry_origin": tel_manifest["data_origin"],
                     "weather_origin": wx_manifest["data_origin"], "resample_s": cfg["resample_s"],

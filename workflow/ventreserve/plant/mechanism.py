@@ -140,9 +140,7 @@ def run_stage(params, input, output, log_path, rule="mechanism"):
         origin = ledger.combine_origins(plant.cell.get("data_origin", "user"), "model")
         ledger.write_table_csv(output.summary, summary, origin)
         ledger.write_table_csv(output.gains, gains, origin)
-        tmp = Path(output.traces).with_suffix(".parquet.tmp")
-        pd.concat(traces, ignore_index=True).to_parquet(tmp, index=False)
-        tmp.replace(output.traces)
+        ledger.write_table_parquet(output.traces, pd.concat(traces, ignore_index=True), origin)
         log.info("summary:\n%s", summary.to_string(index=False))
         log.info("gain study:\n%s", gains.to_string(index=False))
 

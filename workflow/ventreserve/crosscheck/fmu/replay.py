@@ -76,15 +76,6 @@ def read_recorded_run(path, dt_s: float) -> pd.DataFrame:
     return run
 
 
-def run_data_origin(path) -> str:
-    """``data_origin`` stored in the run's Parquet metadata (key ``data_origin``), else ``model``."""
-    import pyarrow.parquet as pq
-
-    meta = pq.read_schema(path).metadata or {}
-    origin = meta.get(b"data_origin", b"model").decode()
-    return origin if origin in ledger.ORIGINS else "model"
-
-
 def input_signals(run: pd.DataFrame, dt_s: float) -> np.ndarray:
     """fmpy input table: one row per step at ``k * dt_s`` (relative to the run's first row)."""
     n = len(run)
@@ -182,22 +173,6 @@ def record_scenario_run(plant, case: scenario.StressCase, fresh_fraction: float)
     return run[list(RUN_COLUMNS)]
 
 
-def write_parquet(df: pd.DataFrame, path, metadata: dict | None = None) -> None:
-    """Write ``df`` to Parquet atomically, with string ``metadata`` in the schema."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    table = pa.Table.from_pandas(df, preserve_index=False)
-    if metadata:
-        table = table.replace_schema_metadata({**(table.schema.metadata or {}),
-                                               **{k.encode(): str(v).encode() for k, v in metadata.items()}})
-    tmp = path.with_name(f".{path.name}.tmp")
-    pq.write_table(table, tmp)
-    tmp.replace(path)
-
-
 def run_mechanism_run_stage(params, input, output, log_path):
     """Snakemake entry point: the stress case at ``fmu.mechanism_run_fresh_fraction`` as a recorded run
     on the paper's plant (cabin loop holding ``params["t_op_set_c"]``, as the FMU)."""
@@ -208,7 +183,7 @@ def run_mechanism_run_stage(params, input, output, log_path):
         f = float(params["fmu"]["mechanism_run_fresh_fraction"])
         run = record_scenario_run(plant, case, f)
         origin = ledger.combine_origins(cell.get("data_origin", "user"), "model")
-        write_parquet(run, output.run, {"data_origin": origin, "source": f"stress case, open loop, f = {f}"})
+        ledger.write_table_parquet(output.run, run, origin, {"source": f"stress case, open loop, f = {f}"})
         log.info("wrote %s: %d steps of %g s at f = %g (data_origin %s)", output.run, len(run), plant.dt_s, f, origin)
 
 
@@ -292,11 +267,12 @@ def run_stage(params, input, output, log_path, rule="fmu_replay"):
         log.info("FMU case: T_b peak %.4f C, CO2 peak %.2f ppm, T_op RMSE %.4f C; Python: %s", summary["t_b_peak_c"],
                  summary["co2_peak_ppm"], summary["t_op_rmse_c"], json.dumps(summary["python"]))
         check_agreement(summary, fmu_cfg["agreement_tolerance"])
-        origin = ledger.combine_origins(cell.get("data_origin", "user"), run_data_origin(input.run), "model")
+        run_origin = ledger.parquet_data_origin(input.run, "model")
+        origin = ledger.combine_origins(cell.get("data_origin", "user"), run_origin, "model")
         summary["data_origin"] = origin
         build = json.loads(Path(input.build_report).read_text())
         summary["compiler"] = build.get("compiler")
-        write_parquet(traj, output.trajectories, {"data_origin": origin})
+        ledger.write_table_parquet(output.trajectories, traj, origin)
         ledger.write_json(output.json, summary)
         py = summary["python"]
         numbers = [
