@@ -5,7 +5,6 @@ Targets and tolerances are those of issue 2 ("What it must reach")."""
 from __future__ import annotations
 
 import numpy as np
-import pandas as pd
 import pytest
 
 from ventreserve.plant import bus

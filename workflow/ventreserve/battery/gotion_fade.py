@@ -48,7 +48,7 @@ def pooled_rate(cells: dict, hac_lag: int, level: float) -> dict:
 
     ``cells``: name -> (cycle, soh_pct). Model SOH_{c,n} = a_c + beta n + e; rate = -100 beta.
     """
-    xs, es, sxx, sxy = [], [], 0.0, 0.0
+    xs, sxx, sxy = [], 0.0, 0.0
     per_cell = {}
     for name, (cycle, soh) in cells.items():
         x = np.asarray(cycle, float) - np.mean(cycle)

@@ -15,7 +15,6 @@ so the PDF builds and every citation prints the key it stands for.
 from __future__ import annotations
 
 import datetime as _dt
-import json
 import os
 import re
 import shutil

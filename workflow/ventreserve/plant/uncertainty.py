@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import itertools
 import time
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -25,7 +24,6 @@ from . import battery, bus, scenario
 from .mechanism import compliance_fraction
 from .model import Action, Disturbance, PlantState, operative_temperature_c, step
 from .parameters import plant_params_from_config, read_cell_params
-from .scenario import StressCase
 
 CELL_NAMES = ("c_j_per_k", "ha_w_per_k", "r0_ohm")
 QUANTITIES = ("t_b_peak_c", "co2_peak_ppm", "q_cab_mean_w", "q_residual_mean_w", "q_bat_mean_w")
