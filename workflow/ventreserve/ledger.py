@@ -142,19 +142,25 @@ class NumberRecord:
             raise ValueError(f"record {self.key}: unknown data_origin {self.data_origin!r}")
 
 
-def atomic_write_text(path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file and an atomic rename."""
+def _atomic_write(path, write) -> None:
+    """Make ``path`` by ``write(tmp)`` on a temporary file beside it, then an atomic rename;
+    nothing half-written is left behind if ``write`` fails."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
     try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
+        write(tmp)
         os.chmod(tmp, 0o644)  # mkstemp makes 0600; results are meant to be read by others
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def atomic_write_text(path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file and an atomic rename."""
+    _atomic_write(path, lambda tmp: Path(tmp).write_text(text))
 
 
 def write_table_csv(path, table, data_origin: str | None = None, float_format: str | None = "%.6g") -> None:
@@ -185,19 +191,11 @@ def write_table_parquet(path, table, data_origin: str, metadata: dict | None = N
 
     if data_origin not in ORIGINS:
         raise ValueError(f"{path}: unknown data_origin {data_origin!r}; expected one of {sorted(ORIGINS)}")
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     arrow = pa.Table.from_pandas(table, preserve_index=False)
     extra = {**(metadata or {}), "data_origin": data_origin}
     arrow = arrow.replace_schema_metadata({**(arrow.schema.metadata or {}),
                                            **{k.encode(): str(v).encode() for k, v in extra.items()}})
-    tmp = path.with_name(f".{path.name}.tmp")
-    try:
-        pq.write_table(arrow, tmp)
-        tmp.replace(path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+    _atomic_write(path, lambda tmp: pq.write_table(arrow, tmp))
 
 
 def parquet_data_origin(path, default: str | None = None) -> str | None:

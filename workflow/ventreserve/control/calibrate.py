@@ -50,7 +50,6 @@ def write_study_table(out, table: pd.DataFrame, module: str, argv, config_path: 
     argv = sys.argv[1:] if argv is None else list(argv)
     out = Path(out)
     version = ledger.code_version()  # before the write: a table tracked in git would mark the tree dirty
-    out.parent.mkdir(parents=True, exist_ok=True)
     ledger.write_table_csv(out, table)
     inputs = [config_path, model_path, params["plant"]["battery"]["cell_params_file"]]
     ledger.write_json(out.with_name(out.name + ".provenance.json"), {

@@ -215,8 +215,6 @@ def seed_means(df: pd.DataFrame, by: str) -> pd.DataFrame:
     return out.reset_index()
 
 
-
-
 def summary_stage(params, input, output, log_path):
     with stage_logger("control.summary", log_path) as log:
         c = params["control"]

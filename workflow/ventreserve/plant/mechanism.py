@@ -4,7 +4,6 @@ decoupled plant, and the allocator-gain study at the compliant floor."""
 from __future__ import annotations
 
 import itertools
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -135,8 +134,6 @@ def run_stage(params, input, output, log_path, rule="mechanism"):
                 }))
         summary = pd.concat(frames, ignore_index=True)
         gains = gain_study(plant, case, mech["gain_study_fresh_fraction"], mech["gain_scales"])
-        for path in (output.summary, output.gains, output.traces):
-            Path(path).parent.mkdir(parents=True, exist_ok=True)
         origin = ledger.combine_origins(plant.cell.get("data_origin", "user"), "model")
         ledger.write_table_csv(output.summary, summary, origin)
         ledger.write_table_csv(output.gains, gains, origin)
