@@ -68,12 +68,18 @@ def command_line_params(config_path: str) -> dict:
     return {k: cfg[k] for k in ("plant", "stress_case", "control", "seeds")}
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+def grid_parser(doc: str) -> argparse.ArgumentParser:
+    """The arguments every grid study over Eq. 8's prices shares: inputs and the w_T, w_B grid."""
+    ap = argparse.ArgumentParser(description=doc.split("\n")[0])
     ap.add_argument("--config", default="config/config.yaml")
     ap.add_argument("--model", default="models/surrogate.pt")
     ap.add_argument("--w-t", type=float, nargs="+", required=True, help="comfort prices [1/K^2 h]")
     ap.add_argument("--w-b", type=float, nargs="+", required=True, help="reserve prices [1/K^2 h]")
+    return ap
+
+
+def main(argv=None):
+    ap = grid_parser(__doc__)
     ap.add_argument("--gamma-b", type=float, nargs="+", default=[None], help="battery decay rates per step")
     ap.add_argument("--gamma-o", type=float, nargs="+", default=[None], help="comfort decay rates per step")
     ap.add_argument("--t-op-lim", type=float, nargs="+", default=[None], help="comfort barrier limits T_op,lim [C]")

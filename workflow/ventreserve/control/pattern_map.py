@@ -1,0 +1,239 @@
+"""Table 4's per-seed gate pattern over the calibration grid (issue 10: can 9 of 10 seeds hold?).
+
+The paper gives no comfort price w_T, reserve price w_B or comfort-barrier limit T_op,lim;
+the rebuild calibrates them once, on the proposed row alone (:mod:`.calibrate`). This study
+runs the whole Table 4 ablation (seven policies x the workflow's controller seeds) at every
+point of a grid of those three values and reports, per point,
+
+- the proposed row and its calibration score (:func:`.calibrate.score`, over all seeds), with
+  a seed-bootstrap interval of the score, and whether that interval overlaps the best point's
+  (``ties_best``: the published proposed row cannot tell the two points apart);
+- in how many seeds every Table 4 row passes and fails its gates exactly as in the paper
+  (``pattern_n_seeds``, the issue's "9 of 10"), and for each row the seeds in which that row
+  does (``<policy>_as_paper_n_seeds``).
+
+It measures; it chooses nothing, and the config is not changed. The question it answers:
+is there a calibration the proposed row accepts at which the paper's pattern holds?
+
+    python -m ventreserve.control.pattern_map --w-t 0.003 0.01 0.02 0.04 0.1 \\
+        --w-b 0.03 0.06 0.1 0.15 --t-op-lim 25 25.25 25.5 26 --processes 2 \\
+        --out docs/control_studies/pattern_map.csv --figure docs/control_studies/pattern_map.pdf
+
+Every run is also written (``<out stem>_runs.csv``), so any point can be read seed by seed.
+Runs of one (w_T, T_op,lim) pair share a batch (w_B is a per-run value of a batch); each run's
+result does not depend on its batch, so a point here gives the numbers ``cem_budget --set``
+gives for it.
+"""
+
+from __future__ import annotations
+
+import itertools
+import logging
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from matplotlib.ticker import FuncFormatter, NullFormatter
+from scipy import stats
+
+from .. import ledger
+from .calibrate import command_line_params, grid_parser, score, write_study_table
+from .stage import TABLE4_PATTERN, execute_runs, per_seed_pattern
+from .studies import POLICIES, study_runs
+
+GRID = ("w_t", "w_b", "t_op_lim_c")
+GATES = ("battery_ok", "health_ok", "comfort_ok")
+RUN_COLUMNS = GRID + ("policy", "seed", "t_b_max_c", "co2_peak_ppm", "t_op_rmse_c", "drive_energy_kwh") + GATES + (
+    "feasible", "data_origin")
+
+
+def grid_runs(params: dict, w_t, w_b, t_op_lim) -> list[dict]:
+    """The Table 4 runs (seven policies x the controller seeds) at every grid point, with the
+    point's values as run overrides."""
+    base = [r for r in study_runs(params, "ablation") if r["policy"] in POLICIES]
+    runs = []
+    for wt, wb, lim in itertools.product(w_t, w_b, t_op_lim):
+        for r in base:
+            runs.append({**r, "run_id": f"map:{len(runs):05d}", "w_t": float(wt), "w_b": float(wb),
+                         "t_op_lim_c": float(lim),
+                         "weights": {"comfort_per_k2h": float(wt), "battery_per_k2h": float(wb)},
+                         "limits": {"t_op_c": float(lim)}})
+    return runs
+
+
+def _execute(job):
+    """One process's share (runs of whole batches): the result columns of each run."""
+    config_path, model_path, runs = job
+    params = command_line_params(config_path)
+    done = execute_runs(params, model_path, runs, logging.getLogger("pattern_map"))
+    return [{k: res[k] for k in RUN_COLUMNS} for _, res in done]
+
+
+def deal_batches(runs: list[dict], processes: int) -> list[list[dict]]:
+    """The runs dealt to at most ``processes`` shares, a (w_T, T_op,lim) batch never split
+    (a batch is one controller configuration: :func:`.stage.group_by_settings`)."""
+    batches: dict[tuple, list[dict]] = {}
+    for r in runs:
+        batches.setdefault((r["w_t"], r["t_op_lim_c"]), []).append(r)
+    shares = [[] for _ in range(max(1, min(processes, len(batches))))]
+    for i, batch in enumerate(batches.values()):
+        shares[i % len(shares)].extend(batch)
+    return shares
+
+
+def run_grid(config_path: str, model_path: str, runs: list[dict], processes: int) -> pd.DataFrame:
+    """Every run's result columns, in ``runs`` order; the shares of :func:`deal_batches` run
+    in spawned worker processes (each imports torch afresh and uses one thread)."""
+    shares = deal_batches(runs, processes)
+    jobs = [(config_path, model_path, share) for share in shares]
+    if len(jobs) == 1:
+        parts = [_execute(jobs[0])]
+    else:
+        with ProcessPoolExecutor(len(jobs), mp_context=get_context("spawn")) as pool:
+            parts = list(pool.map(_execute, jobs))
+    order = {r["run_id"]: i for i, r in enumerate(runs)}
+    table = pd.DataFrame([row for part in parts for row in part])
+    table.index = [order[r["run_id"]] for share in shares for r in share]
+    return table.sort_index().reset_index(drop=True)
+
+
+def score_interval(proposed: pd.DataFrame, n_resamples: int, confidence: float, seed: int) -> tuple[float, float]:
+    """Seed-bootstrap interval of the calibration score of one point's proposed runs (the seeds
+    resampled together: peak, RMSE and energy of a seed stay paired)."""
+    def statistic(peak, rmse, energy, axis=-1):
+        return score({"t_b_max_c": np.mean(peak, axis=axis), "t_op_rmse_c": np.mean(rmse, axis=axis),
+                      "drive_energy_kwh": np.mean(energy, axis=axis)})
+    data = tuple(proposed[c].to_numpy(float) for c in ("t_b_max_c", "t_op_rmse_c", "drive_energy_kwh"))
+    res = stats.bootstrap(data, statistic, paired=True, vectorized=True, n_resamples=n_resamples,
+                          confidence_level=confidence, method="percentile", random_state=seed)
+    return float(res.confidence_interval.low), float(res.confidence_interval.high)
+
+
+def summarise(runs: pd.DataFrame, n_resamples: int = 2000, confidence: float = 0.95, seed: int = 0) -> pd.DataFrame:
+    """One row per grid point: the proposed row (seed means), its score and score interval,
+    ``ties_best``, the per-seed pattern count and, per policy, the seeds in which that row's
+    gates are the paper's. Sorted by score."""
+    need = set(RUN_COLUMNS)
+    if need - set(runs.columns):
+        raise ValueError(f"run table lacks column(s) {sorted(need - set(runs.columns))}")
+    rows = []
+    for point, g in runs.groupby(list(GRID), sort=True):
+        missing = [p for p in POLICIES if not (g.policy == p).any()]
+        if missing:
+            raise ValueError(f"grid point {dict(zip(GRID, point))}: no runs of {missing}")
+        if g.duplicated(["policy", "seed"]).any():
+            raise ValueError(f"grid point {dict(zip(GRID, point))}: more than one run of a policy and seed")
+        seeds = sorted(g.seed.unique())
+        if any(set(g[g.policy == p].seed) != set(seeds) for p in POLICIES):
+            raise ValueError(f"grid point {dict(zip(GRID, point))}: the policies were not run with the same seeds")
+        prop = g[g.policy == "proposed"]
+        means = prop[["t_b_max_c", "co2_peak_ppm", "t_op_rmse_c", "drive_energy_kwh"]].mean()
+        lo, hi = score_interval(prop, n_resamples, confidence, seed)
+        row = {**dict(zip(GRID, point)), **{f"proposed_{k}": float(v) for k, v in means.items()},
+               "score": float(score(means)), "score_ci_low": lo, "score_ci_high": hi, "n_seeds": len(seeds),
+               "pattern_n_seeds": int(sum(per_seed_pattern(g).values()))}
+        for p in POLICIES:
+            rp = g[g.policy == p]
+            as_paper = (rp[list(GATES)].astype(bool).apply(tuple, axis=1) == [TABLE4_PATTERN[p]] * len(rp))
+            row[f"{p}_as_paper_n_seeds"] = int(as_paper.sum())
+        for p, col in (("comfort_cbf_only", "t_b_max_c"), ("battery_cbf_only", "t_op_rmse_c"),
+                       ("no_cbf", "t_b_max_c"), ("no_cbf", "t_op_rmse_c")):
+            row[f"{p}_{col}"] = float(g[g.policy == p][col].mean())
+        row["data_origin"] = ledger.combine_origins(*sorted(set(g.data_origin)))
+        rows.append(row)
+    table = pd.DataFrame(rows).sort_values("score", kind="stable").reset_index(drop=True)
+    best_high = float(table.loc[0, "score_ci_high"])
+    table.insert(table.columns.get_loc("n_seeds"), "ties_best", table.score_ci_low <= best_high)
+    return table
+
+
+def draw(table: pd.DataFrame, committed: dict, gates: dict, target_n_seeds: int):
+    """(a) per-seed pattern count against the calibration score of every grid point; (b) the
+    two rows the pattern turns on: the comfort-CBF-only peak against the battery-CBF-only RMSE,
+    with their gates (the paper's Table 4 has both rows failing: the top right corner)."""
+    from ..paper import style
+
+    fig, (ax, bx) = style.figure(2.9, ncols=2)
+    tie = table.ties_best.astype(bool)
+    for mask, face, name in ((tie, None, "ties the best proposed row"), (~tie, "none", "other grid points")):
+        g = table[mask]
+        ax.errorbar(g.score, g.pattern_n_seeds, xerr=[g.score - g.score_ci_low, g.score_ci_high - g.score],
+                    fmt="o", ms=4, lw=0.6, color=style.BATTERY_BLUE, mfc=face, label=name)
+        bx.plot(g.battery_cbf_only_t_op_rmse_c, g.comfort_cbf_only_t_b_max_c, "o", ms=4, color=style.BATTERY_BLUE,
+                mfc=face)
+    here = table[(table.w_t == committed["w_t"]) & (table.w_b == committed["w_b"])
+                 & (table.t_op_lim_c == committed["t_op_lim_c"])]
+    if len(here):
+        ax.plot(here.score, here.pattern_n_seeds, "*", ms=10, color=style.AMBER, label="committed calibration")
+        bx.plot(here.battery_cbf_only_t_op_rmse_c, here.comfort_cbf_only_t_b_max_c, "*", ms=10, color=style.AMBER)
+    n = int(table.n_seeds.max())
+    ax.set_xscale("log")
+    # plain tick labels: matplotlib's 10^k labels draw the exponent in a small script font
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.set_ylim(-0.5, max(n, target_n_seeds) + 1.5)
+    style.limit_line(ax, target_n_seeds, f"issue: {target_n_seeds} of {n}", colour=style.NEUTRAL_GREY)
+    ax.set_xlabel("calibration score of the proposed row")
+    ax.set_ylabel(f"seeds with Table 4's pattern (of {n})")
+    ax.legend(fontsize=style.MIN_FONT_PT, loc="center right", framealpha=0.9)
+    style.panel_label(ax, "a")
+    style.limit_line(bx, gates["battery_max_c"], "battery gate", where=0.5)
+    style.limit_line(bx, gates["t_op_rmse_max_c"], "comfort gate", axis="x", where=0.35)
+    bx.set_xlabel(style.label("battery-CBF-only comfort RMSE", "°C"))
+    bx.set_ylabel(style.label("comfort-CBF-only peak", "°C"))
+    bx.text(0.98, 0.98, "paper: both fail", transform=bx.transAxes, ha="right", va="top",
+            fontsize=style.SMALL_FONT_PT)
+    style.panel_label(bx, "b")
+    style.mark_synthetic(fig, "synthetic" if "synthetic" in set(table.data_origin) else "real")
+    return fig
+
+
+def main(argv=None):
+    ap = grid_parser(__doc__)
+    ap.add_argument("--t-op-lim", type=float, nargs="+", required=True, help="comfort barrier limits T_op,lim [C]")
+    ap.add_argument("--processes", type=int, default=1, help="worker processes (one core each)")
+    ap.add_argument("--out", required=True, help="one row per grid point (CSV); the runs go to <stem>_runs.csv")
+    ap.add_argument("--figure", help="figure PDF (the PNG is written next to it)")
+    ap.add_argument("--target-seeds", type=int, default=9, help="the line drawn in (a): issue 10 asks for 9 of 10")
+    a = ap.parse_args(argv)
+    if a.processes < 1:
+        ap.error("--processes must be at least 1")
+    if a.figure and not a.figure.endswith(".pdf"):
+        ap.error(f"--figure {a.figure}: name the PDF (the PNG goes next to it)")
+    for name in ("w_t", "w_b"):
+        if min(getattr(a, name)) < 0:
+            ap.error(f"--{name.replace('_', '-')}: prices are not negative")
+    params = command_line_params(a.config)
+    logging.getLogger("fontTools").setLevel(logging.WARNING)  # its font subsetting logs every table at INFO
+    runs = grid_runs(params, a.w_t, a.w_b, a.t_op_lim)
+    n_points = len(a.w_t) * len(a.w_b) * len(a.t_op_lim)
+    logging.info("%d grid points x %d runs = %d closed-loop runs on %d process(es)", n_points,
+                 len(runs) // n_points, len(runs), a.processes)
+    t0 = time.perf_counter()
+    table = run_grid(a.config, a.model, runs, a.processes)
+    logging.info("all runs in %.1f s", time.perf_counter() - t0)
+    out = Path(a.out)
+    write_study_table(out.with_name(out.stem + "_runs.csv"), table, "ventreserve.control.pattern_map", argv,
+                      a.config, a.model, params)
+    r = params["control"]["robustness"]
+    summary = summarise(table, int(r["n_bootstrap"]), float(r["ci_level"]), int(params["seeds"]["robustness"]))
+    write_study_table(out, summary, "ventreserve.control.pattern_map", argv, a.config, a.model, params)
+    shown = ["w_t", "w_b", "t_op_lim_c", "proposed_t_b_max_c", "proposed_t_op_rmse_c", "proposed_drive_energy_kwh",
+             "score", "ties_best", "pattern_n_seeds"]
+    print(summary[shown].round(4).to_string(index=False))
+    if a.figure:
+        from ..paper import style
+
+        c = params["control"]
+        committed = {"w_t": c["weights"]["comfort_per_k2h"], "w_b": c["weights"]["battery_per_k2h"],
+                     "t_op_lim_c": c["limits"]["t_op_c"]}
+        style.save(draw(summary, committed, c["gates"], a.target_seeds), a.figure)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
