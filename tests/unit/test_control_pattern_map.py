@@ -3,8 +3,12 @@ row accepts?): grid runs, how batches are dealt to processes, and the per-point 
 
 from __future__ import annotations
 
+import json
+
 import pandas as pd
 import pytest
+
+from ventreserve import ledger
 
 from ventreserve.config_io import load_config
 from ventreserve.control import calibrate
@@ -111,19 +115,35 @@ def test_figure_is_readable_and_marked_synthetic():
     seeds = [1, 2, 3]
     table = pm.summarise(pd.concat([_runs((0.01, 0.06, 25.25), seeds, broken={2: "comfort_cbf_only"}),
                                     _runs((0.04, 0.06, 26.0), seeds, proposed=(39.6, 0.7, 0.45))]), n_resamples=50)
-    fig = pm.draw(table, {"w_t": 0.04, "w_b": 0.06, "t_op_lim_c": 26.0},
-                  {"battery_max_c": 40.0, "t_op_rmse_max_c": 1.5}, 9)
+    fig = pm.draw(table, {"w_t": 0.04, "w_b": 0.06, "t_op_lim_c": 26.0}, 9)
     assert style.layout_problems(fig, placed_width_pt=style.TEXT_WIDTH_PT) == []
     assert any("SYNTHETIC" in t["text"] for t in style.drawn_texts(fig))
 
 
-def test_command_line_refuses_bad_arguments(capsys):
-    for argv, message in ((["--w-t", "0.01", "--w-b", "0.06", "--out", "x.csv"], "--t-op-lim"),
+def test_command_line_refuses_bad_arguments(tmp_path, capsys):
+    grid = ["--w-t", "0.01", "--w-b", "0.06", "--t-op-lim", "26"]
+    for argv, message in ((["--w-t", "0.01", "--w-b", "0.06", "--out", "x.csv"], "needs --t-op-lim"),
                           (["--w-t", "-1", "--w-b", "0.06", "--t-op-lim", "26", "--out", "x.csv"], "not negative"),
-                          (["--w-t", "0.01", "--w-b", "0.06", "--t-op-lim", "26", "--out", "x.csv",
-                            "--processes", "0"], "at least 1"),
-                          (["--w-t", "0.01", "--w-b", "0.06", "--t-op-lim", "26", "--out", "x.csv",
-                            "--figure", "f.png"], "name the PDF")):
+                          ([*grid, "--out", "x.csv", "--processes", "0"], "at least 1"),
+                          ([*grid, "--out", "x.csv", "--figure", "f.png"], "name the PDF"),
+                          ([*grid, "--from-runs", str(tmp_path / "r.csv"), "--out", "x.csv"], "leave out"),
+                          (["--from-runs", str(tmp_path / "missing.csv"), "--out", "x.csv"], "no file")):
         with pytest.raises(SystemExit) as err:
             pm.main(argv)
         assert err.value.code == 2 and message in capsys.readouterr().err
+
+
+def test_a_run_table_is_summarised_again_with_its_hash_in_the_provenance(tmp_path, repo_root):
+    runs_csv = tmp_path / "map_runs.csv"
+    pd.concat([_runs((0.01, 0.06, 25.25), [1, 2, 3], broken={2: "comfort_cbf_only"}),
+               _runs((0.04, 0.06, 26.0), [1, 2, 3])]).to_csv(runs_csv, index=False)
+    out, fig = tmp_path / "map.csv", tmp_path / "map.pdf"
+    config = str(repo_root / "config" / "config.yaml")
+    assert pm.main(["--config", config, "--from-runs", str(runs_csv), "--out", str(out), "--figure", str(fig)]) == 0
+    table = pd.read_csv(out).set_index(["w_t", "w_b", "t_op_lim_c"])
+    assert table.loc[(0.01, 0.06, 25.25)].pattern_n_seeds == 2 and table.loc[(0.04, 0.06, 26.0)].pattern_n_seeds == 3
+    assert fig.is_file() and fig.with_suffix(".png").is_file()
+    prov = json.loads((tmp_path / "map.csv.provenance.json").read_text())
+    assert prov["inputs"][str(runs_csv)] == ledger.sha256_file(runs_csv) and prov["data_origin"] == "synthetic"
+    pd.read_csv(runs_csv).drop(columns="seed").to_csv(runs_csv, index=False)
+    assert pm.main(["--config", config, "--from-runs", str(runs_csv), "--out", str(out)]) == 1

@@ -42,16 +42,16 @@ def score(row) -> float:
 
 
 def write_study_table(out, table: pd.DataFrame, module: str, argv, config_path: str, model_path: str,
-                      params: dict) -> None:
+                      params: dict, extra_inputs=()) -> None:
     """Write a command-line study's table and, beside it, ``<out>.provenance.json``: the command
     (``argv`` None: this process's), the sha256 of its inputs (config, controller model, cell
-    parameters), the code version and the data origin of the table's ``data_origin`` column
+    parameters, then ``extra_inputs``), the code version and the data origin of the table's ``data_origin`` column
     (synthetic when the cell fit came from a sample)."""
     argv = sys.argv[1:] if argv is None else list(argv)
     out = Path(out)
     version = ledger.code_version()  # before the write: a table tracked in git would mark the tree dirty
     ledger.write_table_csv(out, table)
-    inputs = [config_path, model_path, params["plant"]["battery"]["cell_params_file"]]
+    inputs = [config_path, model_path, params["plant"]["battery"]["cell_params_file"], *map(str, extra_inputs)]
     ledger.write_json(out.with_name(out.name + ".provenance.json"), {
         "table": str(out), "command": ["python", "-m", module, *argv],
         "inputs": ledger.hash_inputs(inputs), "code_version": version,
@@ -68,13 +68,13 @@ def command_line_params(config_path: str) -> dict:
     return {k: cfg[k] for k in ("plant", "stress_case", "control", "seeds")}
 
 
-def grid_parser(doc: str) -> argparse.ArgumentParser:
+def grid_parser(doc: str, required: bool = True) -> argparse.ArgumentParser:
     """The arguments every grid study over Eq. 8's prices shares: inputs and the w_T, w_B grid."""
     ap = argparse.ArgumentParser(description=doc.split("\n")[0])
     ap.add_argument("--config", default="config/config.yaml")
     ap.add_argument("--model", default="models/surrogate.pt")
-    ap.add_argument("--w-t", type=float, nargs="+", required=True, help="comfort prices [1/K^2 h]")
-    ap.add_argument("--w-b", type=float, nargs="+", required=True, help="reserve prices [1/K^2 h]")
+    ap.add_argument("--w-t", type=float, nargs="+", required=required, help="comfort prices [1/K^2 h]")
+    ap.add_argument("--w-b", type=float, nargs="+", required=required, help="reserve prices [1/K^2 h]")
     return ap
 
 

@@ -19,7 +19,8 @@ is there a calibration the proposed row accepts at which the paper's pattern hol
         --w-b 0.03 0.06 0.1 0.15 --t-op-lim 25 25.25 25.5 26 --processes 2 \\
         --out docs/control_studies/pattern_map.csv --figure docs/control_studies/pattern_map.pdf
 
-Every run is also written (``<out stem>_runs.csv``), so any point can be read seed by seed.
+Every run is also written (``<out stem>_runs.csv``), so any point can be read seed by seed;
+``--from-runs RUNS_CSV`` summarises and draws such a table again without running the grid.
 Runs of one (w_T, T_op,lim) pair share a batch (w_B is a per-run value of a batch); each run's
 result does not depend on its batch, so a point here gives the numbers ``cem_budget --set``
 gives for it.
@@ -37,6 +38,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from matplotlib.patches import Rectangle
 from matplotlib.ticker import FuncFormatter, NullFormatter
 from scipy import stats
 
@@ -151,77 +153,99 @@ def summarise(runs: pd.DataFrame, n_resamples: int = 2000, confidence: float = 0
     return table
 
 
-def draw(table: pd.DataFrame, committed: dict, gates: dict, target_n_seeds: int):
+def draw(table: pd.DataFrame, committed: dict, target_n_seeds: int):
     """(a) per-seed pattern count against the calibration score of every grid point; (b) the
-    two rows the pattern turns on: the comfort-CBF-only peak against the battery-CBF-only RMSE,
-    with their gates (the paper's Table 4 has both rows failing: the top right corner)."""
+    two rows the pattern turns on, as the seeds in which each fails as in the paper (bubble
+    area: grid points at that count); the paper's Table 4 is the top right corner."""
     from ..paper import style
 
     fig, (ax, bx) = style.figure(2.9, ncols=2)
+    n = int(table.n_seeds.max())
     tie = table.ties_best.astype(bool)
-    for mask, face, name in ((tie, None, "ties the best proposed row"), (~tie, "none", "other grid points")):
+    series = ((tie, style.BATTERY_BLUE, None, -0.15, "ties the best proposed row"),
+              (~tie, style.NEUTRAL_GREY, "none", 0.15, "other grid points"))
+    for mask, colour, face, dx, name in series:
         g = table[mask]
-        ax.errorbar(g.score, g.pattern_n_seeds, xerr=[g.score - g.score_ci_low, g.score_ci_high - g.score],
-                    fmt="o", ms=4, lw=0.6, color=style.BATTERY_BLUE, mfc=face, label=name)
-        bx.plot(g.battery_cbf_only_t_op_rmse_c, g.comfort_cbf_only_t_b_max_c, "o", ms=4, color=style.BATTERY_BLUE,
-                mfc=face)
+        ax.plot(g.score, g.pattern_n_seeds, "o", ms=4, color=colour, mfc=face, label=name)
+        counts = g.groupby(["battery_cbf_only_as_paper_n_seeds", "comfort_cbf_only_as_paper_n_seeds"]).size()
+        for (xb, yc), k in counts.items():
+            bx.plot(xb + dx, yc, "o", ms=3 + 2.2 * np.sqrt(k), color=colour, mfc=face, alpha=0.8)
     here = table[(table.w_t == committed["w_t"]) & (table.w_b == committed["w_b"])
                  & (table.t_op_lim_c == committed["t_op_lim_c"])]
     if len(here):
         ax.plot(here.score, here.pattern_n_seeds, "*", ms=10, color=style.AMBER, label="committed calibration")
-        bx.plot(here.battery_cbf_only_t_op_rmse_c, here.comfort_cbf_only_t_b_max_c, "*", ms=10, color=style.AMBER)
-    n = int(table.n_seeds.max())
+        bx.plot(here.battery_cbf_only_as_paper_n_seeds, here.comfort_cbf_only_as_paper_n_seeds, "*", ms=10,
+                color=style.AMBER)
     ax.set_xscale("log")
     # plain tick labels: matplotlib's 10^k labels draw the exponent in a small script font
     ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     ax.xaxis.set_minor_formatter(NullFormatter())
-    ax.set_ylim(-0.5, max(n, target_n_seeds) + 1.5)
-    style.limit_line(ax, target_n_seeds, f"issue: {target_n_seeds} of {n}", colour=style.NEUTRAL_GREY)
+    top = max(n, target_n_seeds)
+    ax.set_ylim(-0.5, top + 3.5)
+    style.limit_line(ax, target_n_seeds, f"issue: {target_n_seeds} of {n}", colour=style.RISK_RED)
     ax.set_xlabel("calibration score of the proposed row")
     ax.set_ylabel(f"seeds with Table 4's pattern (of {n})")
-    ax.legend(fontsize=style.MIN_FONT_PT, loc="center right", framealpha=0.9)
+    ax.legend(fontsize=style.MIN_FONT_PT, loc="upper left", framealpha=0.9)
     style.panel_label(ax, "a")
-    style.limit_line(bx, gates["battery_max_c"], "battery gate", where=0.5)
-    style.limit_line(bx, gates["t_op_rmse_max_c"], "comfort gate", axis="x", where=0.35)
-    bx.set_xlabel(style.label("battery-CBF-only comfort RMSE", "°C"))
-    bx.set_ylabel(style.label("comfort-CBF-only peak", "°C"))
-    bx.text(0.98, 0.98, "paper: both fail", transform=bx.transAxes, ha="right", va="top",
+    bx.add_patch(Rectangle((target_n_seeds - 0.5, target_n_seeds - 0.5), top - target_n_seeds + 1.5,
+                           top - target_n_seeds + 1.5, color=style.RISK_RED, alpha=0.12, lw=0))
+    bx.text(top + 0.8, target_n_seeds - 0.7, "paper's rows", ha="right", va="top", color=style.RISK_RED,
             fontsize=style.SMALL_FONT_PT)
+    bx.set_xlim(-1.0, top + 1.0)
+    bx.set_ylim(-1.0, top + 1.0)
+    bx.set_xlabel(style.label("battery-CBF-only: comfort fails", "seeds"))
+    bx.set_ylabel(style.label("comfort-CBF-only: battery fails", "seeds"))
     style.panel_label(bx, "b")
     style.mark_synthetic(fig, "synthetic" if "synthetic" in set(table.data_origin) else "real")
     return fig
 
 
 def main(argv=None):
-    ap = grid_parser(__doc__)
-    ap.add_argument("--t-op-lim", type=float, nargs="+", required=True, help="comfort barrier limits T_op,lim [C]")
+    ap = grid_parser(__doc__, required=False)
+    ap.add_argument("--t-op-lim", type=float, nargs="+", help="comfort barrier limits T_op,lim [C]")
     ap.add_argument("--processes", type=int, default=1, help="worker processes (one core each)")
+    ap.add_argument("--from-runs", type=Path, metavar="RUNS_CSV",
+                    help="summarise (and draw) a run table this tool wrote, instead of running the grid")
     ap.add_argument("--out", required=True, help="one row per grid point (CSV); the runs go to <stem>_runs.csv")
     ap.add_argument("--figure", help="figure PDF (the PNG is written next to it)")
     ap.add_argument("--target-seeds", type=int, default=9, help="the line drawn in (a): issue 10 asks for 9 of 10")
     a = ap.parse_args(argv)
+    grid = {"--w-t": a.w_t, "--w-b": a.w_b, "--t-op-lim": a.t_op_lim}
+    if a.from_runs is None and any(v is None for v in grid.values()):
+        ap.error(f"the grid needs {', '.join(k for k, v in grid.items() if v is None)} (or --from-runs)")
+    if a.from_runs is not None and any(v is not None for v in grid.values()):
+        ap.error("--from-runs reads its grid from the run table; leave out --w-t, --w-b, --t-op-lim")
+    if a.from_runs is not None and not a.from_runs.is_file():
+        ap.error(f"--from-runs: no file {a.from_runs}")
     if a.processes < 1:
         ap.error("--processes must be at least 1")
     if a.figure and not a.figure.endswith(".pdf"):
         ap.error(f"--figure {a.figure}: name the PDF (the PNG goes next to it)")
-    for name in ("w_t", "w_b"):
-        if min(getattr(a, name)) < 0:
-            ap.error(f"--{name.replace('_', '-')}: prices are not negative")
+    if a.from_runs is None and min(a.w_t + a.w_b) < 0:
+        ap.error("--w-t, --w-b: prices are not negative")
     params = command_line_params(a.config)
     logging.getLogger("fontTools").setLevel(logging.WARNING)  # its font subsetting logs every table at INFO
-    runs = grid_runs(params, a.w_t, a.w_b, a.t_op_lim)
-    n_points = len(a.w_t) * len(a.w_b) * len(a.t_op_lim)
-    logging.info("%d grid points x %d runs = %d closed-loop runs on %d process(es)", n_points,
-                 len(runs) // n_points, len(runs), a.processes)
-    t0 = time.perf_counter()
-    table = run_grid(a.config, a.model, runs, a.processes)
-    logging.info("all runs in %.1f s", time.perf_counter() - t0)
     out = Path(a.out)
-    write_study_table(out.with_name(out.stem + "_runs.csv"), table, "ventreserve.control.pattern_map", argv,
-                      a.config, a.model, params)
+    if a.from_runs is None:
+        runs = grid_runs(params, a.w_t, a.w_b, a.t_op_lim)
+        n_points = len(a.w_t) * len(a.w_b) * len(a.t_op_lim)
+        logging.info("%d grid points x %d runs = %d closed-loop runs on %d process(es)", n_points,
+                     len(runs) // n_points, len(runs), a.processes)
+        t0 = time.perf_counter()
+        table = run_grid(a.config, a.model, runs, a.processes)
+        logging.info("all runs in %.1f s", time.perf_counter() - t0)
+        write_study_table(out.with_name(out.stem + "_runs.csv"), table, "ventreserve.control.pattern_map", argv,
+                          a.config, a.model, params)
+        extra = ()
+    else:
+        table, extra = pd.read_csv(a.from_runs), (a.from_runs,)
     r = params["control"]["robustness"]
-    summary = summarise(table, int(r["n_bootstrap"]), float(r["ci_level"]), int(params["seeds"]["robustness"]))
-    write_study_table(out, summary, "ventreserve.control.pattern_map", argv, a.config, a.model, params)
+    try:
+        summary = summarise(table, int(r["n_bootstrap"]), float(r["ci_level"]), int(params["seeds"]["robustness"]))
+    except ValueError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 1
+    write_study_table(out, summary, "ventreserve.control.pattern_map", argv, a.config, a.model, params, extra)
     shown = ["w_t", "w_b", "t_op_lim_c", "proposed_t_b_max_c", "proposed_t_op_rmse_c", "proposed_drive_energy_kwh",
              "score", "ties_best", "pattern_n_seeds"]
     print(summary[shown].round(4).to_string(index=False))
@@ -231,7 +255,7 @@ def main(argv=None):
         c = params["control"]
         committed = {"w_t": c["weights"]["comfort_per_k2h"], "w_b": c["weights"]["battery_per_k2h"],
                      "t_op_lim_c": c["limits"]["t_op_c"]}
-        style.save(draw(summary, committed, c["gates"], a.target_seeds), a.figure)
+        style.save(draw(summary, committed, a.target_seeds), a.figure)
     return 0
 
 
