@@ -221,3 +221,26 @@ def test_diff_compares_an_installed_packages_file_by_its_place_in_site_packages(
     build("checkout_b/.venv", "LOCATION,Tucson\n")
     assert cli.main(["audit", "--diff", "old.json"]) == 0
     assert "~ demo.peak_c: input hashes changed: site-packages/pyenergyplus/weather/site.epw" in capsys.readouterr().out
+
+
+def test_a_verification_stamp_rewritten_to_ok_is_re_verified_not_changed(workdir, capsys):
+    # the fetch ran on a "mismatch" stamp (data/raw/<dataset>/.verify/state.json); a later run
+    # found the raw files agreeing with the fetch record and rewrote it to "ok"
+    stamp = workdir / "data" / "raw" / "demo" / ".verify" / "state.json"
+    stamp.parent.mkdir(parents=True)
+    stamp.write_text(json.dumps({"state": "mismatch 0123456789abcdef", "problems": ["changed: x.csv"]}))
+    meta = workdir / ".snakemake" / "metadata"
+    (f,) = list(meta.iterdir())
+    doc = json.loads(f.read_text())
+    doc["input"].append("data/raw/demo/.verify/state.json")
+    doc["input_checksums"]["data/raw/demo/.verify/state.json"] = "sha256:" + ledger.sha256_file(stamp)
+    f.write_text(json.dumps(doc))
+    stamp.write_text(json.dumps({"state": "ok", "problems": []}))
+    assert cli.main(["audit", "demo.peak_c"]) == 0
+    out = capsys.readouterr().out
+    assert "data/raw/demo/.verify/state.json (source file)" in out and "[re-verified]" in out
+    assert "CHANGED" not in out
+    stamp.write_text(json.dumps({"state": "mismatch fedcba9876543210", "problems": ["missing: y.csv"]}))
+    assert cli.main(["audit", "demo.peak_c"]) == 0
+    assert "data/raw/demo/.verify/state.json (source file) sha256" in (out := capsys.readouterr().out)
+    assert "[CHANGED]" in out and "re-verified" not in out

@@ -26,8 +26,14 @@ import json
 from pathlib import Path
 
 from .. import ledger
+from ..data.fetch import VERIFY_DIR
+from ..data.verify import OK as VERIFIED_OK, STATE_NAME
 
 OK, CHANGED, MISSING, UNRECORDED = "ok", "CHANGED", "MISSING", "unrecorded"
+# A dataset's verification stamp (data/raw/<dataset>/.verify/state.json, data.verify) that the
+# fetch read while it said "mismatch" and that a later run rewrote to "ok": the raw files agree
+# with the fetch record again, so it is not a changed input of the data.
+REVERIFIED = "re-verified"
 
 
 def load_ledger(path) -> dict:
@@ -90,13 +96,26 @@ def _state(path, recorded: str | None, root) -> tuple[str, str | None]:
     return (OK if current == recorded else CHANGED, current)
 
 
+def _is_ok_stamp(path: str, root) -> bool:
+    """``path`` is a dataset's verification stamp and it now says the raw files agree."""
+    if Path(path).parts[-2:] != (VERIFY_DIR, STATE_NAME):
+        return False
+    try:
+        return json.loads((Path(root) / path).read_text()).get("state") == VERIFIED_OK
+    except (OSError, ValueError, AttributeError):
+        return False
+
+
 def chain(start: str, meta: dict, root=".", recorded: str | None = None, _seen=None, manifests=None) -> dict:
     """The provenance tree of file ``start``: ``{path, rule, status, sha256, inputs: [...]}``.
-    An input Snakemake did not hash (above its size limit) takes the manifest's sha256."""
+    An input Snakemake did not hash (above its size limit) takes the manifest's sha256; a
+    verification stamp rewritten to "ok" since its fetch ran is :data:`REVERIFIED`."""
     _seen = set() if _seen is None else _seen
     manifests = manifest_hashes(root) if manifests is None else manifests
     recorded = recorded or manifests.get(start)
     status, current = _state(start, recorded, root)
+    if status == CHANGED and _is_ok_stamp(start, root):
+        status = REVERIFIED
     node = {"path": start, "status": status, "sha256": current, "recorded_sha256": recorded}
     m = meta.get(start)
     if m is None or start in _seen:
