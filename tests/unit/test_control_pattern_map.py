@@ -49,9 +49,14 @@ def test_grid_runs_are_table4_at_every_point_with_the_point_as_overrides(repo_ro
     runs = pm.grid_runs(params, [0.01, 0.04], [0.06], [25.25, 26.0])
     seeds = controller_seeds(params)
     assert len(runs) == 4 * len(POLICIES) * len(seeds) and len({r["run_id"] for r in runs}) == len(runs)
+    cbf = params["control"]["cbf"]
     for r in runs:
         assert r["weights"] == {"comfort_per_k2h": r["w_t"], "battery_per_k2h": r["w_b"]}
         assert r["limits"] == {"t_op_c": r["t_op_lim_c"]}
+        assert r["cbf"] == {"gamma_battery": cbf["gamma_battery"], "gamma_comfort": cbf["gamma_comfort"]}
+    swept = pm.grid_runs(params, [0.01], [0.06], [25.25], gamma_o=[0.05, 0.1])
+    assert sorted({r["cbf"]["gamma_comfort"] for r in swept}) == [0.05, 0.1] == sorted({r["gamma_o"] for r in swept})
+    assert len(pm.deal_batches(swept, 4)) == 2  # one batch per comfort decay rate
     at = [r for r in runs if (r["w_t"], r["t_op_lim_c"]) == (0.01, 25.25)]
     assert sorted({(r["policy"], r["seed"]) for r in at}) == sorted((p, s) for p in POLICIES for s in seeds)
     assert "proposed_planning_barriers" not in {r["policy"] for r in runs}  # extensions are not Table 4
@@ -127,7 +132,8 @@ def test_command_line_refuses_bad_arguments(tmp_path, capsys):
                           ([*grid, "--out", "x.csv", "--processes", "0"], "at least 1"),
                           ([*grid, "--out", "x.csv", "--figure", "f.png"], "name the PDF"),
                           ([*grid, "--from-runs", str(tmp_path / "r.csv"), "--out", "x.csv"], "leave out"),
-                          (["--from-runs", str(tmp_path / "missing.csv"), "--out", "x.csv"], "no file")):
+                          (["--from-runs", str(tmp_path / "missing.csv"), "--out", "x.csv"], "no file"),
+                          ([*grid, "--gamma-o", "1.5", "--out", "x.csv"], "lie in (0, 1)")):
         with pytest.raises(SystemExit) as err:
             pm.main(argv)
         assert err.value.code == 2 and message in capsys.readouterr().err
@@ -147,3 +153,13 @@ def test_a_run_table_is_summarised_again_with_its_hash_in_the_provenance(tmp_pat
     assert prov["inputs"][str(runs_csv)] == ledger.sha256_file(runs_csv) and prov["data_origin"] == "synthetic"
     pd.read_csv(runs_csv).drop(columns="seed").to_csv(runs_csv, index=False)
     assert pm.main(["--config", config, "--from-runs", str(runs_csv), "--out", str(out)]) == 1
+
+
+def test_decay_rates_are_axes_of_a_table_that_has_them():
+    seeds = [1, 2]
+    a = _runs((0.01, 0.06, 25.25), seeds).assign(gamma_b=0.5, gamma_o=0.2)
+    b = _runs((0.01, 0.06, 25.25), seeds, broken={1: "comfort_cbf_only"}).assign(gamma_b=0.5, gamma_o=0.05)
+    table = pm.summarise(pd.concat([a, b]), n_resamples=50).set_index(["gamma_o"])
+    assert len(table) == 2 and table.loc[0.2].pattern_n_seeds == 2 and table.loc[0.05].pattern_n_seeds == 1
+    with pytest.raises(ValueError, match="more than one run"):  # without the axis the two points collide
+        pm.summarise(pd.concat([a, b]).drop(columns=["gamma_b", "gamma_o"]), n_resamples=50)

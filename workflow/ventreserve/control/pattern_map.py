@@ -3,7 +3,8 @@
 The paper gives no comfort price w_T, reserve price w_B or comfort-barrier limit T_op,lim;
 the rebuild calibrates them once, on the proposed row alone (:mod:`.calibrate`). This study
 runs the whole Table 4 ablation (seven policies x the workflow's controller seeds) at every
-point of a grid of those three values and reports, per point,
+point of a grid of those three values (and, if asked, of the barrier decay rates gamma_b,
+gamma_o of Eqs. 10-11, which the paper does not give either) and reports, per point,
 
 - the proposed row and its calibration score (:func:`.calibrate.score`, over all seeds), with
   a seed-bootstrap interval of the score, and whether that interval overlaps the best point's
@@ -15,15 +16,15 @@ point of a grid of those three values and reports, per point,
 It measures; it chooses nothing, and the config is not changed. The question it answers:
 is there a calibration the proposed row accepts at which the paper's pattern holds?
 
-    python -m ventreserve.control.pattern_map --w-t 0.003 0.01 0.02 0.04 0.1 \\
-        --w-b 0.03 0.06 0.1 0.15 --t-op-lim 25 25.25 25.5 26 --processes 2 \\
+    python -m ventreserve.control.pattern_map --w-t 0 0.003 0.01 0.02 0.04 0.1 \\
+        --w-b 0 0.03 0.06 0.1 0.15 --t-op-lim 25 25.25 25.5 26 --processes 2 \\
         --out docs/control_studies/pattern_map.csv --figure docs/control_studies/pattern_map.pdf
 
 Every run is also written (``<out stem>_runs.csv``), so any point can be read seed by seed;
 ``--from-runs RUNS_CSV`` summarises and draws such a table again without running the grid.
-Runs of one (w_T, T_op,lim) pair share a batch (w_B is a per-run value of a batch); each run's
-result does not depend on its batch, so a point here gives the numbers ``cem_budget --set``
-gives for it.
+Runs of one (w_T, T_op,lim, gamma_b, gamma_o) point share a batch (w_B is a per-run value of
+a batch); each run's result does not depend on its batch, so a point here gives the numbers
+``cem_budget --set`` gives for it.
 """
 
 from __future__ import annotations
@@ -47,23 +48,28 @@ from .calibrate import command_line_params, grid_parser, score, write_study_tabl
 from .stage import TABLE4_PATTERN, execute_runs, per_seed_pattern
 from .studies import POLICIES, study_runs
 
-GRID = ("w_t", "w_b", "t_op_lim_c")
+GRID = ("w_t", "w_b", "t_op_lim_c")  # the axes every run table has
+DECAY_AXES = ("gamma_b", "gamma_o")   # barrier decay rates: axes of newer tables (config values if not swept)
 GATES = ("battery_ok", "health_ok", "comfort_ok")
-RUN_COLUMNS = GRID + ("policy", "seed", "t_b_max_c", "co2_peak_ppm", "t_op_rmse_c", "drive_energy_kwh") + GATES + (
+RUN_COLUMNS = GRID + DECAY_AXES + ("policy", "seed", "t_b_max_c", "co2_peak_ppm", "t_op_rmse_c", "drive_energy_kwh") + GATES + (
     "feasible", "data_origin")
 
 
-def grid_runs(params: dict, w_t, w_b, t_op_lim) -> list[dict]:
+def grid_runs(params: dict, w_t, w_b, t_op_lim, gamma_b=None, gamma_o=None) -> list[dict]:
     """The Table 4 runs (seven policies x the controller seeds) at every grid point, with the
-    point's values as run overrides."""
+    point's values as run overrides; decay rates not given stay at their config values."""
+    cbf = params["control"]["cbf"]
+    gamma_b = [cbf["gamma_battery"]] if gamma_b is None else gamma_b
+    gamma_o = [cbf["gamma_comfort"]] if gamma_o is None else gamma_o
     base = [r for r in study_runs(params, "ablation") if r["policy"] in POLICIES]
     runs = []
-    for wt, wb, lim in itertools.product(w_t, w_b, t_op_lim):
+    for wt, wb, lim, gb, go in itertools.product(w_t, w_b, t_op_lim, gamma_b, gamma_o):
         for r in base:
             runs.append({**r, "run_id": f"map:{len(runs):05d}", "w_t": float(wt), "w_b": float(wb),
-                         "t_op_lim_c": float(lim),
+                         "t_op_lim_c": float(lim), "gamma_b": float(gb), "gamma_o": float(go),
                          "weights": {"comfort_per_k2h": float(wt), "battery_per_k2h": float(wb)},
-                         "limits": {"t_op_c": float(lim)}})
+                         "limits": {"t_op_c": float(lim)},
+                         "cbf": {"gamma_battery": float(gb), "gamma_comfort": float(go)}})
     return runs
 
 
@@ -76,11 +82,11 @@ def _execute(job):
 
 
 def deal_batches(runs: list[dict], processes: int) -> list[list[dict]]:
-    """The runs dealt to at most ``processes`` shares, a (w_T, T_op,lim) batch never split
-    (a batch is one controller configuration: :func:`.stage.group_by_settings`)."""
+    """The runs dealt to at most ``processes`` shares, a batch (one controller configuration:
+    every axis but the per-run w_B, :func:`.stage.group_by_settings`) never split."""
     batches: dict[tuple, list[dict]] = {}
     for r in runs:
-        batches.setdefault((r["w_t"], r["t_op_lim_c"]), []).append(r)
+        batches.setdefault(tuple(r.get(k) for k in ("w_t", "t_op_lim_c") + DECAY_AXES), []).append(r)
     shares = [[] for _ in range(max(1, min(processes, len(batches))))]
     for i, batch in enumerate(batches.values()):
         shares[i % len(shares)].extend(batch)
@@ -119,23 +125,24 @@ def summarise(runs: pd.DataFrame, n_resamples: int = 2000, confidence: float = 0
     """One row per grid point: the proposed row (seed means), its score and score interval,
     ``ties_best``, the per-seed pattern count and, per policy, the seeds in which that row's
     gates are the paper's. Sorted by score."""
-    need = set(RUN_COLUMNS)
+    need = set(RUN_COLUMNS) - set(DECAY_AXES)
     if need - set(runs.columns):
         raise ValueError(f"run table lacks column(s) {sorted(need - set(runs.columns))}")
+    axes = list(GRID) + [a for a in DECAY_AXES if a in runs.columns]  # a table of 2026-12-22 has no decay axes
     rows = []
-    for point, g in runs.groupby(list(GRID), sort=True):
+    for point, g in runs.groupby(axes, sort=True):
         missing = [p for p in POLICIES if not (g.policy == p).any()]
         if missing:
-            raise ValueError(f"grid point {dict(zip(GRID, point))}: no runs of {missing}")
+            raise ValueError(f"grid point {dict(zip(axes, point))}: no runs of {missing}")
         if g.duplicated(["policy", "seed"]).any():
-            raise ValueError(f"grid point {dict(zip(GRID, point))}: more than one run of a policy and seed")
+            raise ValueError(f"grid point {dict(zip(axes, point))}: more than one run of a policy and seed")
         seeds = sorted(g.seed.unique())
         if any(set(g[g.policy == p].seed) != set(seeds) for p in POLICIES):
-            raise ValueError(f"grid point {dict(zip(GRID, point))}: the policies were not run with the same seeds")
+            raise ValueError(f"grid point {dict(zip(axes, point))}: the policies were not run with the same seeds")
         prop = g[g.policy == "proposed"]
         means = prop[["t_b_max_c", "co2_peak_ppm", "t_op_rmse_c", "drive_energy_kwh"]].mean()
         lo, hi = score_interval(prop, n_resamples, confidence, seed)
-        row = {**dict(zip(GRID, point)), **{f"proposed_{k}": float(v) for k, v in means.items()},
+        row = {**dict(zip(axes, point)), **{f"proposed_{k}": float(v) for k, v in means.items()},
                "score": float(score(means)), "score_ci_low": lo, "score_ci_high": hi, "n_seeds": len(seeds),
                "pattern_n_seeds": int(sum(per_seed_pattern(g).values()))}
         for p in POLICIES:
@@ -170,8 +177,11 @@ def draw(table: pd.DataFrame, committed: dict, target_n_seeds: int):
         counts = g.groupby(["battery_cbf_only_as_paper_n_seeds", "comfort_cbf_only_as_paper_n_seeds"]).size()
         for (xb, yc), k in counts.items():
             bx.plot(xb + dx, yc, "o", ms=3 + 2.2 * np.sqrt(k), color=colour, mfc=face, alpha=0.8)
-    here = table[(table.w_t == committed["w_t"]) & (table.w_b == committed["w_b"])
-                 & (table.t_op_lim_c == committed["t_op_lim_c"])]
+    at = pd.Series(True, index=table.index)
+    for axis, value in committed.items():
+        if axis in table.columns:
+            at &= table[axis] == value
+    here = table[at]
     if len(here):
         ax.plot(here.score, here.pattern_n_seeds, "*", ms=10, color=style.AMBER, label="committed calibration")
         bx.plot(here.battery_cbf_only_as_paper_n_seeds, here.comfort_cbf_only_as_paper_n_seeds, "*", ms=10,
@@ -203,6 +213,8 @@ def draw(table: pd.DataFrame, committed: dict, target_n_seeds: int):
 def main(argv=None):
     ap = grid_parser(__doc__, required=False)
     ap.add_argument("--t-op-lim", type=float, nargs="+", help="comfort barrier limits T_op,lim [C]")
+    ap.add_argument("--gamma-b", type=float, nargs="+", help="battery barrier decay rates per step (default: config)")
+    ap.add_argument("--gamma-o", type=float, nargs="+", help="comfort barrier decay rates per step (default: config)")
     ap.add_argument("--processes", type=int, default=1, help="worker processes (one core each)")
     ap.add_argument("--from-runs", type=Path, metavar="RUNS_CSV",
                     help="summarise (and draw) a run table this tool wrote, instead of running the grid")
@@ -213,8 +225,8 @@ def main(argv=None):
     grid = {"--w-t": a.w_t, "--w-b": a.w_b, "--t-op-lim": a.t_op_lim}
     if a.from_runs is None and any(v is None for v in grid.values()):
         ap.error(f"the grid needs {', '.join(k for k, v in grid.items() if v is None)} (or --from-runs)")
-    if a.from_runs is not None and any(v is not None for v in grid.values()):
-        ap.error("--from-runs reads its grid from the run table; leave out --w-t, --w-b, --t-op-lim")
+    if a.from_runs is not None and any(v is not None for v in [*grid.values(), a.gamma_b, a.gamma_o]):
+        ap.error("--from-runs reads its grid from the run table; leave out --w-t, --w-b, --t-op-lim, --gamma-*")
     if a.from_runs is not None and not a.from_runs.is_file():
         ap.error(f"--from-runs: no file {a.from_runs}")
     if a.processes < 1:
@@ -223,12 +235,14 @@ def main(argv=None):
         ap.error(f"--figure {a.figure}: name the PDF (the PNG goes next to it)")
     if a.from_runs is None and min(a.w_t + a.w_b) < 0:
         ap.error("--w-t, --w-b: prices are not negative")
+    if any(not 0 < g < 1 for g in (a.gamma_b or []) + (a.gamma_o or [])):
+        ap.error("--gamma-b, --gamma-o: decay rates lie in (0, 1) (paper Eqs. 10-11)")
     params = command_line_params(a.config)
     logging.getLogger("fontTools").setLevel(logging.WARNING)  # its font subsetting logs every table at INFO
     out = Path(a.out)
     if a.from_runs is None:
-        runs = grid_runs(params, a.w_t, a.w_b, a.t_op_lim)
-        n_points = len(a.w_t) * len(a.w_b) * len(a.t_op_lim)
+        runs = grid_runs(params, a.w_t, a.w_b, a.t_op_lim, a.gamma_b, a.gamma_o)
+        n_points = len({tuple(r[k] for k in RUN_COLUMNS[:5]) for r in runs})
         logging.info("%d grid points x %d runs = %d closed-loop runs on %d process(es)", n_points,
                      len(runs) // n_points, len(runs), a.processes)
         t0 = time.perf_counter()
@@ -246,7 +260,7 @@ def main(argv=None):
         print(f"error: {err}", file=sys.stderr)
         return 1
     write_study_table(out, summary, "ventreserve.control.pattern_map", argv, a.config, a.model, params, extra)
-    shown = ["w_t", "w_b", "t_op_lim_c", "proposed_t_b_max_c", "proposed_t_op_rmse_c", "proposed_drive_energy_kwh",
+    shown = [k for k in GRID + DECAY_AXES if k in summary.columns] + ["proposed_t_b_max_c", "proposed_t_op_rmse_c", "proposed_drive_energy_kwh",
              "score", "ties_best", "pattern_n_seeds"]
     print(summary[shown].round(4).to_string(index=False))
     if a.figure:
@@ -254,7 +268,8 @@ def main(argv=None):
 
         c = params["control"]
         committed = {"w_t": c["weights"]["comfort_per_k2h"], "w_b": c["weights"]["battery_per_k2h"],
-                     "t_op_lim_c": c["limits"]["t_op_c"]}
+                     "t_op_lim_c": c["limits"]["t_op_c"], "gamma_b": c["cbf"]["gamma_battery"],
+                     "gamma_o": c["cbf"]["gamma_comfort"]}
         style.save(draw(summary, committed, a.target_seeds), a.figure)
     return 0
 
