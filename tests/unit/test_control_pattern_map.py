@@ -133,7 +133,9 @@ def test_command_line_refuses_bad_arguments(tmp_path, capsys):
                           ([*grid, "--out", "x.csv", "--figure", "f.png"], "name the PDF"),
                           ([*grid, "--from-runs", str(tmp_path / "r.csv"), "--out", "x.csv"], "leave out"),
                           (["--from-runs", str(tmp_path / "missing.csv"), "--out", "x.csv"], "no file"),
-                          ([*grid, "--gamma-o", "1.5", "--out", "x.csv"], "lie in (0, 1)")):
+                          ([*grid, "--gamma-o", "1.5", "--out", "x.csv"], "lie in (0, 1)"),
+                          (["--from-runs", str(tmp_path / "r.csv"), "--first-seed", "5", "--out", "x.csv"],
+                           "leave out")):
         with pytest.raises(SystemExit) as err:
             pm.main(argv)
         assert err.value.code == 2 and message in capsys.readouterr().err
