@@ -135,7 +135,8 @@ def test_command_line_refuses_bad_arguments(tmp_path, capsys):
                           (["--from-runs", str(tmp_path / "missing.csv"), "--out", "x.csv"], "no file"),
                           ([*grid, "--gamma-o", "1.5", "--out", "x.csv"], "lie in (0, 1)"),
                           (["--from-runs", str(tmp_path / "r.csv"), "--first-seed", "5", "--out", "x.csv"],
-                           "leave out")):
+                           "leave out"),
+                          ([*grid, "--n-seeds", "1", "--out", "x.csv"], "at least 2")):
         with pytest.raises(SystemExit) as err:
             pm.main(argv)
         assert err.value.code == 2 and message in capsys.readouterr().err

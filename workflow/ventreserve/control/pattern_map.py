@@ -218,6 +218,7 @@ def main(argv=None):
     ap.add_argument("--processes", type=int, default=1, help="worker processes (one core each)")
     ap.add_argument("--first-seed", type=int, help="controller seeds FIRST .. FIRST + n_seeds - 1 instead of the "
                     "config's (to replicate chosen points on fresh seeds)")
+    ap.add_argument("--n-seeds", type=int, help="controller seeds per policy and point (default: config)")
     ap.add_argument("--from-runs", type=Path, metavar="RUNS_CSV",
                     help="summarise (and draw) a run table this tool wrote, instead of running the grid")
     ap.add_argument("--out", required=True, help="one row per grid point (CSV); the runs go to <stem>_runs.csv")
@@ -227,9 +228,12 @@ def main(argv=None):
     grid = {"--w-t": a.w_t, "--w-b": a.w_b, "--t-op-lim": a.t_op_lim}
     if a.from_runs is None and any(v is None for v in grid.values()):
         ap.error(f"the grid needs {', '.join(k for k, v in grid.items() if v is None)} (or --from-runs)")
-    if a.from_runs is not None and any(v is not None for v in [*grid.values(), a.gamma_b, a.gamma_o, a.first_seed]):
+    if a.from_runs is not None and any(v is not None for v in [*grid.values(), a.gamma_b, a.gamma_o, a.first_seed,
+                                                               a.n_seeds]):
         ap.error("--from-runs reads its grid and seeds from the run table; leave out --w-t, --w-b, --t-op-lim, "
-                 "--gamma-*, --first-seed")
+                 "--gamma-*, --first-seed, --n-seeds")
+    if a.n_seeds is not None and a.n_seeds < 2:
+        ap.error("--n-seeds must be at least 2 (the score interval resamples seeds)")
     if a.from_runs is not None and not a.from_runs.is_file():
         ap.error(f"--from-runs: no file {a.from_runs}")
     if a.processes < 1:
@@ -245,6 +249,8 @@ def main(argv=None):
     out = Path(a.out)
     if a.first_seed is not None:
         params["seeds"]["controller"] = a.first_seed
+    if a.n_seeds is not None:
+        params["control"]["batch"]["n_seeds"] = a.n_seeds
     if a.from_runs is None:
         runs = grid_runs(params, a.w_t, a.w_b, a.t_op_lim, a.gamma_b, a.gamma_o)
         n_points = len({tuple(r[k] for k in RUN_COLUMNS[:5]) for r in runs})
