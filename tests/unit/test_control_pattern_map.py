@@ -166,3 +166,18 @@ def test_decay_rates_are_axes_of_a_table_that_has_them():
     assert len(table) == 2 and table.loc[0.2].pattern_n_seeds == 2 and table.loc[0.05].pattern_n_seeds == 1
     with pytest.raises(ValueError, match="more than one run"):  # without the axis the two points collide
         pm.summarise(pd.concat([a, b]).drop(columns=["gamma_b", "gamma_o"]), n_resamples=50)
+
+
+def test_run_tables_of_other_seeds_pool_and_the_rate_has_an_interval(tmp_path, repo_root):
+    first, more = tmp_path / "a_runs.csv", tmp_path / "b_runs.csv"
+    _runs((0.01, 0.06, 25.25), [1, 2], broken={2: "comfort_cbf_only"}).to_csv(first, index=False)
+    _runs((0.01, 0.06, 25.25), [3, 4, 5]).to_csv(more, index=False)
+    out = tmp_path / "pooled.csv"
+    config = str(repo_root / "config" / "config.yaml")
+    assert pm.main(["--config", config, "--from-runs", str(first), str(more), "--out", str(out)]) == 0
+    row = pd.read_csv(out).iloc[0]
+    assert row.n_seeds == 5 and row.pattern_n_seeds == 4
+    assert row.pattern_rate_ci_low < 0.8 < row.pattern_rate_ci_high <= 1.0
+    prov = json.loads((tmp_path / "pooled.csv.provenance.json").read_text())
+    assert {str(first), str(more)} <= set(prov["inputs"])
+    assert pm.main(["--config", config, "--from-runs", str(first), str(first), "--out", str(out)]) == 1  # seeds twice

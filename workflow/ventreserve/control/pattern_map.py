@@ -21,7 +21,8 @@ is there a calibration the proposed row accepts at which the paper's pattern hol
         --out docs/control_studies/pattern_map.csv --figure docs/control_studies/pattern_map.pdf
 
 Every run is also written (``<out stem>_runs.csv``), so any point can be read seed by seed;
-``--from-runs RUNS_CSV`` summarises and draws such a table again without running the grid.
+``--from-runs RUNS_CSV ...`` summarises and draws such tables again without running the grid,
+pooling several (e.g. a point replicated on more seeds with ``--first-seed`` / ``--n-seeds``).
 Runs of one (w_T, T_op,lim, gamma_b, gamma_o) point share a batch (w_B is a per-run value of
 a batch); each run's result does not depend on its batch, so a point here gives the numbers
 ``cem_budget --set`` gives for it.
@@ -145,6 +146,9 @@ def summarise(runs: pd.DataFrame, n_resamples: int = 2000, confidence: float = 0
         row = {**dict(zip(axes, point)), **{f"proposed_{k}": float(v) for k, v in means.items()},
                "score": float(score(means)), "score_ci_low": lo, "score_ci_high": hi, "n_seeds": len(seeds),
                "pattern_n_seeds": int(sum(per_seed_pattern(g).values()))}
+        # the per-seed pattern as a rate with its Wilson interval: a count of 10 seeds is coarse
+        rate = stats.binomtest(row["pattern_n_seeds"], len(seeds)).proportion_ci(confidence, method="wilson")
+        row["pattern_rate_ci_low"], row["pattern_rate_ci_high"] = float(rate.low), float(rate.high)
         for p in POLICIES:
             rp = g[g.policy == p]
             as_paper = (rp[list(GATES)].astype(bool).apply(tuple, axis=1) == [TABLE4_PATTERN[p]] * len(rp))
@@ -219,8 +223,9 @@ def main(argv=None):
     ap.add_argument("--first-seed", type=int, help="controller seeds FIRST .. FIRST + n_seeds - 1 instead of the "
                     "config's (to replicate chosen points on fresh seeds)")
     ap.add_argument("--n-seeds", type=int, help="controller seeds per policy and point (default: config)")
-    ap.add_argument("--from-runs", type=Path, metavar="RUNS_CSV",
-                    help="summarise (and draw) a run table this tool wrote, instead of running the grid")
+    ap.add_argument("--from-runs", type=Path, nargs="+", metavar="RUNS_CSV",
+                    help="summarise (and draw) run tables this tool wrote, instead of running the grid; several "
+                         "tables are pooled (a point's seeds add up; a seed run twice is refused)")
     ap.add_argument("--out", required=True, help="one row per grid point (CSV); the runs go to <stem>_runs.csv")
     ap.add_argument("--figure", help="figure PDF (the PNG is written next to it)")
     ap.add_argument("--target-seeds", type=int, default=9, help="the line drawn in (a): issue 10 asks for 9 of 10")
@@ -234,8 +239,9 @@ def main(argv=None):
                  "--gamma-*, --first-seed, --n-seeds")
     if a.n_seeds is not None and a.n_seeds < 2:
         ap.error("--n-seeds must be at least 2 (the score interval resamples seeds)")
-    if a.from_runs is not None and not a.from_runs.is_file():
-        ap.error(f"--from-runs: no file {a.from_runs}")
+    for path in a.from_runs or []:
+        if not path.is_file():
+            ap.error(f"--from-runs: no file {path}")
     if a.processes < 1:
         ap.error("--processes must be at least 1")
     if a.figure and not a.figure.endswith(".pdf"):
@@ -263,7 +269,7 @@ def main(argv=None):
                           a.config, a.model, params)
         extra = ()
     else:
-        table, extra = pd.read_csv(a.from_runs), (a.from_runs,)
+        table, extra = pd.concat([pd.read_csv(p) for p in a.from_runs], ignore_index=True), tuple(a.from_runs)
     r = params["control"]["robustness"]
     try:
         summary = summarise(table, int(r["n_bootstrap"]), float(r["ci_level"]), int(params["seeds"]["robustness"]))
