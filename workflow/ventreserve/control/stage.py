@@ -345,8 +345,9 @@ DEVIATION_NOTES: dict[str, str] = {
     "control.battery_cbf_only.t_op_rmse_c": "with w_T calibrated on the proposed row the planner holds comfort "
     "alone and the comfort barrier never binds: this row equals the proposed run (comfort passes; paper 1.97 C "
     "fails); a lower w_T with a tighter comfort barrier ties on the proposed row and gives this row's comfort "
-    "failure, but not the rest of Table 4's pattern (docs/control.md, Calibration); over a 120-point grid of w_T, "
-    "w_B and T_op,lim the full pattern holds in at most 6 of 10 seeds (docs/control_studies/pattern_map.csv)",
+    "failure, but not the rest of Table 4's pattern (docs/control.md, Calibration); over 192 calibrations of w_T, "
+    "w_B, T_op,lim and gamma_o the full pattern holds per seed at a rate of 0.82 at best (50 seeds), at a point the "
+    "proposed row disfavours (docs/control_studies/pattern_map*.csv)",
     "control.battery_cbf_only.drive_energy_kwh": "about the proposed run's energy (.seed_min / .seed_max): at the "
     "calibrated w_T the comfort barrier hardly acts; in the paper dropping it saves 6.8 % of the proposed energy "
     "(it acts there), as at the tied calibration (docs/control.md, 'What Table 4's energy column says')",
