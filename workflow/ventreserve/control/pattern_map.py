@@ -52,8 +52,8 @@ from .studies import POLICIES, study_runs
 GRID = ("w_t", "w_b", "t_op_lim_c")  # the axes every run table has
 DECAY_AXES = ("gamma_b", "gamma_o")   # barrier decay rates: axes of newer tables (config values if not swept)
 GATES = ("battery_ok", "health_ok", "comfort_ok")
-RUN_COLUMNS = GRID + DECAY_AXES + ("policy", "seed", "t_b_max_c", "co2_peak_ppm", "t_op_rmse_c", "drive_energy_kwh") + GATES + (
-    "feasible", "data_origin")
+RUN_COLUMNS = (GRID + DECAY_AXES + ("policy", "seed", "t_b_max_c", "co2_peak_ppm", "t_op_rmse_c", "drive_energy_kwh")
+               + GATES + ("feasible", "data_origin"))
 
 
 def grid_runs(params: dict, w_t, w_b, t_op_lim, gamma_b=None, gamma_o=None) -> list[dict]:
@@ -259,7 +259,7 @@ def main(argv=None):
         params["control"]["batch"]["n_seeds"] = a.n_seeds
     if a.from_runs is None:
         runs = grid_runs(params, a.w_t, a.w_b, a.t_op_lim, a.gamma_b, a.gamma_o)
-        n_points = len({tuple(r[k] for k in RUN_COLUMNS[:5]) for r in runs})
+        n_points = len({tuple(r[k] for k in GRID + DECAY_AXES) for r in runs})
         logging.info("%d grid points x %d runs = %d closed-loop runs on %d process(es)", n_points,
                      len(runs) // n_points, len(runs), a.processes)
         t0 = time.perf_counter()
@@ -277,8 +277,9 @@ def main(argv=None):
         print(f"error: {err}", file=sys.stderr)
         return 1
     write_study_table(out, summary, "ventreserve.control.pattern_map", argv, a.config, a.model, params, extra)
-    shown = [k for k in GRID + DECAY_AXES if k in summary.columns] + ["proposed_t_b_max_c", "proposed_t_op_rmse_c", "proposed_drive_energy_kwh",
-             "score", "ties_best", "pattern_n_seeds"]
+    shown = [k for k in GRID + DECAY_AXES if k in summary.columns] + [
+        "proposed_t_b_max_c", "proposed_t_op_rmse_c", "proposed_drive_energy_kwh", "score", "ties_best",
+        "pattern_n_seeds"]
     print(summary[shown].round(4).to_string(index=False))
     if a.figure:
         from ..paper import style
