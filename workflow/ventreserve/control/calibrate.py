@@ -45,8 +45,8 @@ def write_study_table(out, table: pd.DataFrame, module: str, argv, config_path: 
                       params: dict, extra_inputs=()) -> None:
     """Write a command-line study's table and, beside it, ``<out>.provenance.json``: the command
     (``argv`` None: this process's), the sha256 of its inputs (config, controller model, cell
-    parameters, then ``extra_inputs``), the code version and the data origin of the table's ``data_origin`` column
-    (synthetic when the cell fit came from a sample)."""
+    parameters, then ``extra_inputs``), the code version and the data origin of the table's
+    ``data_origin`` column (synthetic when the cell fit came from a sample)."""
     argv = sys.argv[1:] if argv is None else list(argv)
     out = Path(out)
     version = ledger.code_version()  # before the write: a table tracked in git would mark the tree dirty

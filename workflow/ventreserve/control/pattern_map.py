@@ -151,7 +151,7 @@ def summarise(runs: pd.DataFrame, n_resamples: int = 2000, confidence: float = 0
         row["pattern_rate_ci_low"], row["pattern_rate_ci_high"] = float(rate.low), float(rate.high)
         for p in POLICIES:
             rp = g[g.policy == p]
-            as_paper = (rp[list(GATES)].astype(bool).apply(tuple, axis=1) == [TABLE4_PATTERN[p]] * len(rp))
+            as_paper = (rp[list(GATES)].astype(bool) == list(TABLE4_PATTERN[p])).all(axis=1)
             row[f"{p}_as_paper_n_seeds"] = int(as_paper.sum())
         for p, col in (("comfort_cbf_only", "t_b_max_c"), ("battery_cbf_only", "t_op_rmse_c"),
                        ("no_cbf", "t_b_max_c"), ("no_cbf", "t_op_rmse_c")):
