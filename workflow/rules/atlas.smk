@@ -7,7 +7,7 @@ rule atlas:
     input:
         unpack(_atlas_nasa_inputs),
         cell=CELL_PARAMS,
-        code=package_sources("plant", "atlas"),
+        code=package_code("ventreserve.atlas.stage"),
     output:
         summary="results/atlas/summary.csv",
         hourly="results/atlas/hourly.parquet",
@@ -39,7 +39,7 @@ rule atlas_figure:
         summary="results/atlas/summary.csv",
         hourly="results/atlas/hourly.parquet",
         numbers="results/numbers/atlas.json",
-        code=package_sources("paper/style.py", "paper/fig_atlas.py"),
+        code=package_code("ventreserve.paper.fig_atlas"),
     output:
         pdf="results/figures/atlas.pdf",
         png=report(
@@ -64,7 +64,7 @@ rule atlas_figure:
 rule uncertainty:
     input:
         cell=CELL_PARAMS,
-        code=package_sources("plant"),
+        code=package_code("ventreserve.plant.uncertainty"),
     output:
         table="results/mechanism/uncertainty.csv",
         bands="results/mechanism/uncertainty_bands.csv",

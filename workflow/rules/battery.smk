@@ -7,7 +7,7 @@
 
 rule p42a_fit:
     input:
-        code=package_sources("battery", "data/p42a.py"),
+        code=package_code("ventreserve.battery.p42a_fit"),
         manifest="data/raw/p42a/manifest.json",
     output:
         fit="results/battery/p42a_fit.json",
@@ -31,7 +31,7 @@ rule p42a_fit:
 
 rule nmcfit_figure:
     input:
-        code=package_sources("paper/style.py", "paper/fig_nmcfit.py"),
+        code=package_code("ventreserve.paper.fig_nmcfit"),
         fit="results/battery/p42a_fit.json",
         trace="results/battery/p42a_fit_trace.parquet",
     output:
@@ -54,7 +54,7 @@ rule nmcfit_figure:
 
 rule gotion_fade:
     input:
-        code=package_sources("battery", "data/gotion.py"),
+        code=package_code("ventreserve.battery.gotion_fade"),
         manifest="data/raw/gotion/manifest.json",
     output:
         fade="results/battery/gotion_fade.json",
@@ -78,7 +78,7 @@ rule gotion_fade:
 
 rule gotion_figure:
     input:
-        code=package_sources("paper/style.py", "paper/fig_gotion.py"),
+        code=package_code("ventreserve.paper.fig_gotion"),
         fade="results/battery/gotion_fade.json",
     output:
         pdf="results/figures/gotion_soh.pdf",
@@ -100,8 +100,8 @@ rule gotion_figure:
 
 rule battery_numbers:
     input:
-        "results/numbers/p42a.json",
-        "results/numbers/gotion.json",
+        code=package_code("ventreserve.battery.numbers"),
+        numbers=["results/numbers/p42a.json", "results/numbers/gotion.json"],
     output:
         numbers="results/numbers/battery.json",
     log:

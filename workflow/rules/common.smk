@@ -6,23 +6,20 @@ import json as _json
 from pathlib import Path
 from pathlib import Path as _Path
 
+from ventreserve.code_inputs import code_inputs as _code_inputs
 from ventreserve.data.verify import selector as _selector, verify_stamp as _verify_stamp
 
 
-def package_sources(*subpackages):
-    """The package's source files (Python, and C for the FMU) a rule's results depend on:
-    listed as inputs so that a code change reruns it (Snakemake tracks the run block's
-    own code, not what it imports). Paths are relative to the workflow directory."""
-    root = Path("workflow/ventreserve")
-    files = [root / "ledger.py", root / "logs.py"]
-    for sub in subpackages:
-        path = root / sub
-        files += (
-            [path]
-            if path.is_file()
-            else sorted(f for f in path.rglob("*") if f.suffix in (".py", ".c", ".h") and "__pycache__" not in f.parts)
-        )
-    return [str(f) for f in files]
+def package_code(*entries, extra=()):
+    """The package source files a rule's results depend on, listed as its ``code`` input so
+    that a code change reruns it (Snakemake tracks the run block's own code, not what it
+    imports): the entry modules its run block imports and every ventreserve module they
+    import, transitively, found by ventreserve.code_inputs; ``extra`` names files or folders
+    under workflow/ventreserve that are read as data, not imported (the FMU's C source).
+    Paths are relative to the workflow directory. The fetch checkpoints and raw_manifest
+    list no code: their trigger is the raw files' verification (data.smk), and a code edit
+    must not re-download data or rewrite the manifest that every stage reads."""
+    return _code_inputs(entries, "workflow", extra)
 
 
 # Final targets: each rule file appends its stage's to ALL_TARGETS; the Snakefile files

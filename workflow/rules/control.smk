@@ -12,7 +12,7 @@ wildcard_constraints:
 
 rule control_surrogate:
     input:
-        code=package_sources("control", "plant"),
+        code=package_code("ventreserve.control.stage"),
         cell=CELL_PARAMS,
     output:
         model="models/surrogate.pt",
@@ -50,7 +50,7 @@ CONTROL_JOBS = [f"{s}_{j}" for s in CONTROL_STUDIES for j in range(_control_n_jo
 
 rule control_batch:
     input:
-        code=package_sources("control", "plant"),
+        code=package_code("ventreserve.control.stage"),
         model="models/surrogate.pt",
         cell=CELL_PARAMS,
     output:
@@ -81,7 +81,7 @@ rule control_batch:
 
 rule control_summary:
     input:
-        code=package_sources("control/stage.py", "control/studies.py"),
+        code=package_code("ventreserve.control.stage"),
         results=expand("results/control/batches/{job}.json", job=CONTROL_JOBS),
         ablation_runs=expand("results/control/batches/{job}.parquet", job=_control_jobs("ablation")),
         surrogate_metrics="models/surrogate.json",
@@ -113,7 +113,7 @@ rule control_summary:
 
 rule control_sota_figure:
     input:
-        code=package_sources("paper/style.py", "paper/fig_sota.py"),
+        code=package_code("ventreserve.paper.fig_sota"),
         ablation="results/control/ablation.csv",
         seeds="results/control/ablation_seeds.csv",
         results=expand("results/control/runs/{policy}.json", policy=CONTROL_POLICIES),
@@ -136,7 +136,7 @@ rule control_sota_figure:
 
 rule control_wb_sweep_figure:
     input:
-        code=package_sources("paper/style.py", "paper/fig_wb_sweep.py"),
+        code=package_code("ventreserve.paper.fig_wb_sweep"),
         sweep="results/control/wb_sweep.csv",
         ablation="results/control/ablation.csv",
         result="results/control/runs/proposed.json",

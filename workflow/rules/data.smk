@@ -117,7 +117,7 @@ rule raw_manifest:
 
 rule nasa_hot_sites:
     input:
-        code=package_sources("data/nasa_power.py", "data/stages.py", "data/fetch.py"),
+        code=package_code("ventreserve.data.stages"),
         manifest="data/raw/nasa_power/manifest.json",
     output:
         table="data/processed/nasa_power/hot_sites.parquet",
@@ -141,7 +141,7 @@ rule nasa_hot_sites:
 
 rule fig_weather:
     input:
-        code=package_sources("paper/style.py", "paper/fig_weather.py"),
+        code=package_code("ventreserve.paper.fig_weather"),
         stats="data/processed/nasa_power/hot_sites_stats.json",
     output:
         pdf="results/figures/nasa_hot_hours.pdf",
@@ -163,7 +163,7 @@ rule fig_weather:
 
 rule prepare_kuleuven:
     input:
-        code=package_sources("data/kuleuven.py", "data/stages.py", "data/fetch.py"),
+        code=package_code("ventreserve.data.stages"),
         manifest="data/raw/kuleuven/manifest.json",
     output:
         table="data/processed/kuleuven/resampled_60s.parquet",
@@ -206,7 +206,7 @@ checkpoint fetch_kuleuven_weather:
 
 rule merge_kuleuven:
     input:
-        code=package_sources("data/kuleuven.py", "data/stages.py", "data/nasa_power.py", "data/fetch.py"),
+        code=package_code("ventreserve.data.stages"),
         kuleuven_manifest="data/raw/kuleuven/manifest.json",
         weather_manifest="data/raw/nasa_power_grid/manifest.json",
         table="data/processed/kuleuven/resampled_60s.parquet",

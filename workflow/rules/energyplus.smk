@@ -5,9 +5,7 @@
 
 rule energyplus_crosscheck:
     input:
-        code=package_sources(
-            "crosscheck/energyplus.py", "crosscheck/energyplus_idf.py", "crosscheck/energyplus_engine.py", "plant"
-        ),
+        code=package_code("ventreserve.crosscheck.energyplus"),
         cell=CELL_PARAMS,
     output:
         json="results/crosscheck/energyplus.json",
@@ -34,7 +32,7 @@ rule energyplus_crosscheck:
 
 rule energyplus_figure:
     input:
-        code=package_sources("paper/style.py", "crosscheck/energyplus_figure.py"),
+        code=package_code("ventreserve.crosscheck.energyplus_figure"),
         json="results/crosscheck/energyplus.json",
         traces="results/crosscheck/energyplus_traces.csv",
         numbers="results/numbers/energyplus.json",

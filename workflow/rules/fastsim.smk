@@ -6,7 +6,7 @@
 rule mechanism_cycles:
     input:
         cell=CELL_PARAMS,
-        code=package_sources("plant"),
+        code=package_code("ventreserve.plant.cycle_mechanism"),
     output:
         csv="results/mechanism/cycles.csv",
         numbers="results/numbers/mechanism_cycles.json",
@@ -33,7 +33,7 @@ rule mechanism_cycles:
 rule fastsim_crosscheck:
     input:
         cell=CELL_PARAMS,
-        code=package_sources("plant", "crosscheck/fastsim.py"),
+        code=package_code("ventreserve.crosscheck.fastsim"),
     output:
         json="results/crosscheck/fastsim.json",
         traces="results/crosscheck/fastsim_traces.parquet",

@@ -8,7 +8,7 @@ FMU_PKG = "workflow/ventreserve/crosscheck/fmu"
 
 rule fmu_build:
     input:
-        code=package_sources("crosscheck/fmu"),
+        code=package_code("ventreserve.crosscheck.fmu.build", extra=["crosscheck/fmu/c"]),
         cell=CELL_PARAMS,
         c_source=f"{FMU_PKG}/c/ventplant.c",
         generators=[f"{FMU_PKG}/variables.py", f"{FMU_PKG}/model_description.py", f"{FMU_PKG}/build.py"],
@@ -40,6 +40,7 @@ rule fmu_build:
 # (set fmu.replay_run to its path).
 rule fmu_mechanism_run:
     input:
+        code=package_code("ventreserve.crosscheck.fmu.replay"),
         cell=CELL_PARAMS,
     output:
         run=f"{FMU_DIR}/mechanism_run.parquet",
@@ -66,7 +67,7 @@ rule fmu_mechanism_run:
 
 rule fmu_replay:
     input:
-        code=package_sources("crosscheck/fmu", "plant"),
+        code=package_code("ventreserve.crosscheck.fmu.replay"),
         fmu=f"{FMU_DIR}/VentReservePlant.fmu",
         build_report=f"{FMU_DIR}/build.json",
         run=config["fmu"]["replay_run"],

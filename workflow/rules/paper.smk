@@ -33,7 +33,7 @@ rule paper_gather:
         claims=PAPER["claims_file"],
         config="config/config.yaml",
         manifests=_paper_manifests(),
-        code=package_sources("paper/gather.py", "paper/claims.py", "paper/macros.py"),
+        code=package_code("ventreserve.paper.gather"),
     output:
         ledger="results/numbers/ledger.json",
         macros="results/paper/numbers.tex",
@@ -66,7 +66,7 @@ rule paper_tables:
     input:
         ledger="results/numbers/ledger.json",
         claims=PAPER["claims_file"],
-        code=package_sources("paper/tables.py", "paper/claims.py", "paper/macros.py"),
+        code=package_code("ventreserve.paper.tables"),
     output:
         **{f"{t}_tex": f"results/tables/{t}.tex" for t in PAPER_TABLES},
         **{
@@ -92,7 +92,7 @@ rule paper_tables:
 
 rule paper_fig_framework:
     input:
-        code=package_sources("paper/style.py", "paper/fig_framework.py"),
+        code=package_code("ventreserve.paper.fig_framework"),
     output:
         pdf="results/figures/framework.pdf",
         png=report(
@@ -114,7 +114,7 @@ rule paper_fig_framework:
 rule paper_fig_anchors:
     input:
         unpack(_anchor_inputs),
-        code=package_sources("paper/style.py", "paper/fig_anchors.py"),
+        code=package_code("ventreserve.paper.fig_anchors"),
     output:
         pdf="results/figures/anchors.pdf",
         png=report(
@@ -140,7 +140,7 @@ rule paper_manuscript:
         ledger="results/numbers/ledger.json",
         tables=[f"results/tables/{t}.tex" for t in PAPER_TABLES],
         figures=list(PAPER_FIGURES.values()),
-        code=package_sources("paper/manuscript.py"),
+        code=package_code("ventreserve.paper.manuscript"),
     output:
         tex="results/paper/paper.tex",
         bib="results/paper/references.bib",
@@ -165,7 +165,7 @@ PAPER_PDF_INPUTS = dict(
     macros="results/paper/numbers.tex",
     tables=[f"results/tables/{t}.tex" for t in PAPER_TABLES],
     figures=list(PAPER_FIGURES.values()),
-    code=package_sources("paper/manuscript.py"),
+    code=package_code("ventreserve.paper.manuscript"),
 )
 
 
@@ -205,6 +205,7 @@ if not PAPER_LATEXMK:
 
     rule paper_pdf_skipped:
         input:
+            code=package_code("ventreserve.paper.manuscript"),
             tex="results/paper/paper.tex",
         output:
             status="results/paper/pdf_build.json",

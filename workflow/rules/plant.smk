@@ -4,7 +4,7 @@
 rule mechanism:
     input:
         cell=CELL_PARAMS,
-        code=package_sources("plant"),
+        code=package_code("ventreserve.plant.mechanism"),
     output:
         summary="results/mechanism/summary.csv",
         gains="results/mechanism/gain_sensitivity.csv",
@@ -36,7 +36,7 @@ rule mechanism_figure:
         summary="results/mechanism/summary.csv",
         numbers="results/numbers/mechanism.json",
         bands="results/mechanism/uncertainty.csv",
-        code=package_sources("paper/style.py", "paper/fig_mechanism.py", "paper/fig_mechanism_bands.py"),
+        code=package_code("ventreserve.paper.fig_mechanism"),
     output:
         pdf="results/figures/mechanism.pdf",
         png=report(

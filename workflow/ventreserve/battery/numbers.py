@@ -14,7 +14,7 @@ from ..logs import stage_logger
 def run_stage(params, input, output, log_path):
     with stage_logger("battery_numbers", log_path) as log:
         records = []
-        for path in input:
+        for path in input.numbers:
             part = ledger.read_stage_numbers(path)
             log.info("%s: %d records", path, len(part))
             records += [ledger.NumberRecord(**r) for r in part]
