@@ -58,6 +58,16 @@ def test_changed_raw_file_reruns_its_fetch_and_only_its_dependants(tmp_path):
     assert new["data_origin"] == "synthetic" and all(f["origin"] == "synthetic" for f in new["files"])
     assert "manifest_p42a" not in out and _jobs(_snakemake(work, "-n")) == {}
 
+    # The same change once more reads as the same problem, but it is a new event: Snakemake 9
+    # skips a newer input whose checksum equals the one recorded at the job's last run, so the
+    # stamp must differ (data.verify: detected_ns), or the fetch would be skipped and the
+    # manifest would take the changed file unverified.
+    phoenix.write_text(phoenix.read_text() + "\n")
+    jobs = _jobs(_snakemake(work, "-n"))
+    assert jobs == {"fetch_nasa_power": 1, "raw_manifest": 1, "nasa_hot_sites": 1}, jobs
+    _snakemake(work)
+    assert phoenix.read_bytes() == original and _jobs(_snakemake(work, "-n")) == {}
+
     # A deleted sample file is noticed too.
     p42a = json.loads((work / "data/raw/p42a/manifest.json").read_text())
     Path(work / p42a["files"][0]["path"]).unlink()

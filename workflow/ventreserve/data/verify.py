@@ -11,7 +11,11 @@ files on disk with the dataset's fetch record:
 
 When they agree the stamp keeps an old mtime and the fetch stays up to date. When they do
 not, the stamp is rewritten (new mtime, the problems in its content), so the fetch
-checkpoint is newer-input-stale and reruns; the fetch then decides per ``data_source``
+checkpoint is newer-input-stale and reruns. Each new disagreement also gets the time it was
+found (``detected_ns``): Snakemake 9 does not rerun a job for a newer input whose checksum
+equals the one it recorded when the job last ran, and the same change made twice (a file
+edited, restored by its fetch, then edited the same way) would otherwise write the same
+stamp again and be missed; the fetch then decides per ``data_source``
 (``auto`` re-fetches or falls back loudly, ``real`` stops with the place-it-by-hand
 message, a valid user-placed file is accepted and labelled ``user``).
 """
@@ -22,6 +26,7 @@ import hashlib
 import json
 import os
 import tempfile
+import time
 from pathlib import Path
 
 from .fetch import RECORD_NAME, SAMPLE_DIR, VERIFY_DIR, candidate_files
@@ -134,7 +139,8 @@ def verify_stamp(raw_dir, data_source: str, select=None) -> str:
             _atomic_json(stamp, {"state": OK, "problems": []})
             os.utime(stamp, (0, 0))  # agreeing files never make the fetch stale
     elif previous != state:
-        _atomic_json(stamp, {"state": state, "problems": found[:50], "n_problems": len(found)})
+        _atomic_json(stamp, {"state": state, "problems": found[:50], "n_problems": len(found),
+                             "detected_ns": time.time_ns()})
     return str(stamp)
 
 
