@@ -99,7 +99,7 @@ def test_modules_imported_by_name_count_and_study_commands_do_not():
     closed_loop = {Path(f).name for f in code_inputs("ventreserve.control.stage", SRC)}
     assert {"controller.py", "cbf.py", "cem.py", "surrogate.py", "studies.py", "model.py", "__init__.py"} <= closed_loop
     # the study command lines read the closed loop's results; editing one reruns no closed loop
-    assert not {"pattern_map.py", "calibrate.py", "cem_budget.py"} & closed_loop
+    assert not {"pattern_map.py", "calibrate.py", "cem_budget.py", "capacity_reach.py"} & closed_loop
     fmu = code_inputs("ventreserve.crosscheck.fmu.build", SRC, extra=["crosscheck/fmu/c"])
     assert any(f.endswith("crosscheck/fmu/c/ventplant.c") for f in fmu)
 

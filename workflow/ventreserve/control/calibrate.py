@@ -23,6 +23,8 @@ import datetime
 import itertools
 import logging
 import sys
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
 from pathlib import Path
 
 import pandas as pd
@@ -57,6 +59,15 @@ def write_study_table(out, table: pd.DataFrame, module: str, argv, config_path: 
         "inputs": ledger.hash_inputs(inputs), "code_version": version,
         "data_origin": ledger.combine_origins(*sorted(set(table["data_origin"]))),
         "written_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")})
+
+
+def run_in_processes(execute, jobs: list) -> list:
+    """``[execute(job) for job in jobs]``, each job in its own spawned worker process when there
+    are several (each imports torch afresh; ``execute`` must be a module-level function)."""
+    if len(jobs) == 1:
+        return [execute(jobs[0])]
+    with ProcessPoolExecutor(len(jobs), mp_context=get_context("spawn")) as pool:
+        return list(pool.map(execute, jobs))
 
 
 def command_line_params(config_path: str) -> dict:

@@ -34,8 +34,6 @@ import itertools
 import logging
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
-from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
@@ -45,7 +43,7 @@ from matplotlib.ticker import FuncFormatter, NullFormatter
 from scipy import stats
 
 from .. import ledger
-from .calibrate import command_line_params, grid_parser, score, write_study_table
+from .calibrate import command_line_params, grid_parser, run_in_processes, score, write_study_table
 from .stage import TABLE4_PATTERN, execute_runs, per_seed_pattern
 from .studies import POLICIES, study_runs
 
@@ -99,11 +97,7 @@ def run_grid(config_path: str, model_path: str, runs: list[dict], processes: int
     in spawned worker processes (each imports torch afresh and uses one thread)."""
     shares = deal_batches(runs, processes)
     jobs = [(config_path, model_path, share) for share in shares]
-    if len(jobs) == 1:
-        parts = [_execute(jobs[0])]
-    else:
-        with ProcessPoolExecutor(len(jobs), mp_context=get_context("spawn")) as pool:
-            parts = list(pool.map(_execute, jobs))
+    parts = run_in_processes(_execute, jobs)
     order = {r["run_id"]: i for i, r in enumerate(runs)}
     table = pd.DataFrame([row for part in parts for row in part])
     table.index = [order[r["run_id"]] for share in shares for r in share]
