@@ -65,6 +65,8 @@ def test_summary_classes_each_scale_as_the_map_does():
 
 def test_figure_is_readable_and_marked_synthetic():
     table = cr.summarise(_runs({0.6: (0, 0), 0.7: (0, 2), 0.8: (0, 3), 1.2: (3, 3)}))
+    # seed ranges of equal values whose mean rounds an ulp past them draw as zero-length bars
+    table.loc[0, "proposed_t_b_max_c"] = table.loc[0, "proposed_t_b_max_c_seed_max"] + 1e-14
     fig = cr.draw(table, 40.0, 1.5)
     assert style.layout_problems(fig, placed_width_pt=style.TEXT_WIDTH_PT) == []
     texts = [t["text"] for t in style.drawn_texts(fig)]

@@ -100,7 +100,9 @@ def draw(table: pd.DataFrame, battery_gate_c: float, rmse_gate_c: float, paper_r
               (bx, "proposed", "t_op_rmse_c", style.BATTERY_BLUE, "o", None))
     for axis, role, metric, colour, marker, name in series:
         mean = table[f"{role}_{metric}"]
-        err = [mean - table[f"{role}_{metric}_seed_min"], table[f"{role}_{metric}_seed_max"] - mean]
+        # clipped: the mean of equal values can round past them by an ulp
+        err = [(mean - table[f"{role}_{metric}_seed_min"]).clip(lower=0),
+               (table[f"{role}_{metric}_seed_max"] - mean).clip(lower=0)]
         axis.errorbar(x, mean, yerr=err, fmt="-", lw=1.0, capsize=2, color=colour)
         ok = feasible[role]
         axis.plot(x[ok], mean[ok], marker, ms=4, color=colour, label=name and f"{name}: passes every gate")
