@@ -108,12 +108,13 @@ def draw(table: pd.DataFrame, battery_gate_c: float, rmse_gate_c: float, paper_r
         axis.plot(x[ok], mean[ok], marker, ms=4, color=colour, label=name and f"{name}: passes every gate")
         axis.plot(x[~ok], mean[~ok], marker, ms=4, color=colour, mfc="white",
                   label=name and f"{name}: fails a gate")
-    for axis, gate, text in ((ax, battery_gate_c, f"battery gate {battery_gate_c:g} °C"),
-                             (bx, rmse_gate_c, f"comfort gate {rmse_gate_c:g} °C")):
+    # each gate's label on the side of its line that no series crosses at the right
+    for axis, gate, text, va in ((ax, battery_gate_c, f"battery gate {battery_gate_c:g} °C", "top"),
+                                 (bx, rmse_gate_c, f"comfort gate {rmse_gate_c:g} °C", "bottom")):
         axis.axvspan(lo, hi, color=style.NEUTRAL_GREY, alpha=0.12, lw=0)
         axis.text((lo + hi) / 2, 0.97, "paper's ±20 %", transform=axis.get_xaxis_transform(), ha="center",
                   va="top", color=style.NEUTRAL_GREY, fontsize=style.SMALL_FONT_PT)
-        style.limit_line(axis, gate, text)
+        style.limit_line(axis, gate, text, va=va)
         axis.set_xlabel("compressor capacity scale (COP map x)")
     ax.set_ylabel(style.label("peak battery temperature", "°C"))
     bx.set_ylabel(style.label("proposed: operative RMSE", "°C"))
