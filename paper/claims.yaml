@@ -1041,6 +1041,10 @@ statements:
       control.compressor_map.n_trivially_safe >= 1 and control.compressor_map.n_unreachable_without_more_capacity >= 1
       and control.compressor_map.n_restored_by_reserve_aware_control >= 1
     means: each of the three classes of the compressor-map study holds at least one case
+    note: >-
+      in this plant the proposed controller passes every gate down to -20 % capacity, so no case of the paper's
+      +-20 % range is unreachable; the unreachable class begins just below it (comfort fails first), measured from
+      0.60 to 1.20 in docs/control_studies/capacity_reach.csv (docs/control.md, Compressor map)
   - key: statement.control.both_barriers_necessary
     section: "Highlights; 3.3 Dual control-barrier projection; 7 Conclusions"
     quote: "Both control-barrier projections are necessary; removing either violates battery safety or comfort."
