@@ -10,6 +10,15 @@ import numpy as np
 import torch
 
 
+# A surrogate small enough to train in a second or two (the closed-loop tests need a model, not
+# a good one): the control.surrogate section's keys at toy sizes.
+TINY_SURROGATE = dict(n_train_trajectories=8, n_test_trajectories=2, trajectory_steps=60, action_hold_steps=6,
+                      power_hold_steps=24, hidden_units=8, hidden_layers=1, epochs_prior=5, epochs_residual=5,
+                      lr_prior=0.02, lr_residual=0.005, batch_size=256, open_loop_steps=30,
+                      ranges=dict(t_amb_c=[30, 46], g_sol_w_per_m2=[0, 1000], power_w=[0, 160000],
+                                  t_a0_c=[20, 45], t_tr0_c=[20, 45], co2_0_ppm=[420, 1400], t_b0_c=[25, 42]))
+
+
 class PlainSigmoidTanh(torch.nn.Module):
     """tanh(z) as sigmoid(2z) * 2 - 1 on the pre-activation z itself, with new tensors for 2z
     and the sigmoid (the planner copy's activation until 2026-12-22)."""

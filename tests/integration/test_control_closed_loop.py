@@ -10,18 +10,13 @@ import numpy as np
 import pytest
 import torch
 
+from control_helpers import TINY_SURROGATE as TINY
 from ventreserve.control import surrogate as sur
 from ventreserve.control.controller import (RECORD_COLUMNS, ControllerSettings, Departure, Policy, RunSpec, gates,
                                             perturbed_plant, run_batch, run_closed_loop, run_metrics)
 from ventreserve.plant import simulate
 from ventreserve.plant.model import PlantState
 from ventreserve.plant.scenario import StressCase
-
-TINY = dict(n_train_trajectories=8, n_test_trajectories=2, trajectory_steps=60, action_hold_steps=6,
-            power_hold_steps=24, hidden_units=8, hidden_layers=1, epochs_prior=5, epochs_residual=5,
-            lr_prior=0.02, lr_residual=0.005, batch_size=256, open_loop_steps=30,
-            ranges=dict(t_amb_c=[30, 46], g_sol_w_per_m2=[0, 1000], power_w=[0, 160000], t_a0_c=[20, 45],
-                        t_tr0_c=[20, 45], co2_0_ppm=[420, 1400], t_b0_c=[25, 42]))
 
 
 def _short(base_config, plant):
