@@ -135,7 +135,8 @@ def test_stage_ledger_merges_both_rules(p42a_run, gotion_run, tmp_path):
     from ventreserve.battery import numbers
 
     out = ns(numbers=tmp_path / "battery.json")
-    numbers.run_stage({}, types.SimpleNamespace(numbers=[p42a_run[1].numbers, gotion_run[1].numbers]), out, tmp_path / "n.log")
+    both = types.SimpleNamespace(numbers=[p42a_run[1].numbers, gotion_run[1].numbers])  # the rule's named input
+    numbers.run_stage({}, both, out, tmp_path / "n.log")
     records = {r["key"]: r for r in ledger.read_stage_numbers(out.numbers)}
     assert {"p42a.c_j_per_k", "p42a.rmse_c", "gotion.mean_fade_pct", "gotion.pooled_rate_pct_per_100_cycles"} <= set(records)
     assert all(r["stage"] == "battery" for r in records.values())
@@ -143,5 +144,5 @@ def test_stage_ledger_merges_both_rules(p42a_run, gotion_run, tmp_path):
     assert records["p42a.temperature_c"]["data_origin"] == "synthetic"
     assert records["gotion.temperature_c"]["data_origin"] == "published"
     with pytest.raises(ValueError, match="duplicate ledger keys"):
-        numbers.run_stage({}, types.SimpleNamespace(numbers=[p42a_run[1].numbers, p42a_run[1].numbers]), ns(numbers=tmp_path / "dup.json"),
-                          tmp_path / "d.log")
+        twice = types.SimpleNamespace(numbers=[p42a_run[1].numbers, p42a_run[1].numbers])
+        numbers.run_stage({}, twice, ns(numbers=tmp_path / "dup.json"), tmp_path / "d.log")
