@@ -7,8 +7,8 @@ for a study script it never loads), so the list is derived here: the entry modul
 and, transitively, every ``ventreserve`` module it imports, with the ``__init__.py`` of each
 package on the way.
 
-The scan is static (the source text, not an import), so it over-approximates what one call loads, which is the
-safe side for a rerun rule:
+The scan reads the source text (it imports nothing), so it over-approximates what one call
+loads, which is the safe side for a rerun rule:
 
 * every import statement counts, inside functions too;
 * a string constant that names a ``ventreserve`` module (``"ventreserve.paper.fig_weather"``,
