@@ -1054,6 +1054,11 @@ statements:
       and (control.battery_cbf_only.t_b_max_c >= control.limits.battery_gate_c
        or control.battery_cbf_only.t_op_rmse_c > paper.comfort_rmse_gate_c)
     means: each single-barrier ablation fails the battery gate or the comfort gate
+    note: >-
+      what decides it in this rebuild is battery-CBF-only's comfort: at the calibrated comfort price w_T the
+      planner holds comfort itself and the comfort barrier hardly binds, so that row passes comfort; no
+      calibration tried gives the whole Table 4 pattern reliably (docs/control.md, Calibration;
+      docs/control_studies/pattern_map*.csv)
   - key: statement.control.comfort_only_overheats_pack
     section: "5.2 Both safety barriers are necessary to resolve the conflict"
     quote: "Removing the battery barrier (comfort-CBF only) keeps the cabin comfortable but drives the pack to ..., violating safety."
@@ -1066,6 +1071,11 @@ statements:
     predicate: >-
       control.battery_cbf_only.t_b_max_c < control.limits.battery_gate_c
       and control.battery_cbf_only.t_op_rmse_c > paper.comfort_rmse_gate_c
+    note: >-
+      what decides it in this rebuild is battery-CBF-only's comfort: at the calibrated comfort price w_T the
+      planner holds comfort itself and the comfort barrier hardly binds, so that row passes comfort; no
+      calibration tried gives the whole Table 4 pattern reliably (docs/control.md, Calibration;
+      docs/control_studies/pattern_map*.csv)
   - key: statement.control.under_ventilating_fails_health
     section: "5.2 Both safety barriers are necessary to resolve the conflict"
     quote: "Under-ventilating to save the battery (low fresh-air floor) fails the health gate at ...~ppm"
@@ -1080,6 +1090,11 @@ statements:
     predicate: >-
       control.comfort_cbf_only.feasible == 0 and control.battery_cbf_only.feasible == 0
       and control.low_fresh_floor.feasible == 0 and control.no_departure_reserve.feasible == 0
+    note: >-
+      what decides it in this rebuild is battery-CBF-only's comfort: at the calibrated comfort price w_T the
+      planner holds comfort itself and the comfort barrier hardly binds, so that row passes comfort; no
+      calibration tried gives the whole Table 4 pattern reliably (docs/control.md, Calibration;
+      docs/control_studies/pattern_map*.csv)
   - key: statement.control.proposed_lowest_feasible_energy
     section: "5.2 Both safety barriers are necessary to resolve the conflict; Table 4 caption"
     quote: "It is the only policy that satisfies all three physical gates with a robust battery margin and does so at the lowest feasible energy."
@@ -1092,6 +1107,10 @@ statements:
       and implies(control.low_fresh_floor.feasible == 1, control.proposed.drive_energy_kwh < control.low_fresh_floor.drive_energy_kwh)
       and implies(control.no_departure_reserve.feasible == 1, control.proposed.drive_energy_kwh < control.no_departure_reserve.drive_energy_kwh)
     means: the proposed policy is feasible and every other feasible policy of Table 4 uses more drive energy
+    note: >-
+      what decides it in this rebuild is battery-CBF-only's energy: where the comfort barrier hardly acts, that
+      run is about the proposed run, so the two energies differ by seed noise (ledger note of
+      control.battery_cbf_only.drive_energy_kwh; docs/control.md, "What Table 4's energy column says")
   - key: statement.control.proposed_robust_battery_margin
     section: "5.2 Both safety barriers are necessary to resolve the conflict"
     quote: "satisfies all three physical gates with a robust battery margin"
