@@ -155,7 +155,8 @@ def test_closure_follows_every_kind_of_import(tmp_path):
     got = {str(p.relative_to(tmp_path / "ventreserve")) for p in module_closure(["ventreserve.a.entry"], tmp_path)}
     assert got == {"__init__.py", "a/__init__.py", "a/entry.py", "a/sibling.py", "a/helpers.py", "b/__init__.py",
                    "b/deep.py", "b/cycle.py", "c/lazy.py", "d/__init__.py", "d/by_name.py"}, got
-    with_data = code_inputs("ventreserve.a.entry", tmp_path, extra=["a/data"], relative_to=tmp_path)
+    with_data = [str(Path(f).relative_to(tmp_path)) for f in code_inputs("ventreserve.a.entry", tmp_path,
+                                                                         extra=["a/data"])]
     assert "ventreserve/a/data/table.c" in with_data and "ventreserve/e/unused.py" not in with_data
     with pytest.raises(ModuleNotFoundError, match="ventreserve.a.moved"):
         module_closure(["ventreserve.a.moved"], tmp_path)

@@ -112,10 +112,10 @@ def module_closure(entries, src_root) -> list[Path]:
     return sorted(set(seen.values()))
 
 
-def code_inputs(entries, src_root, extra=(), relative_to=None) -> list[str]:
+def code_inputs(entries, src_root, extra=()) -> list[str]:
     """What a rule lists as its ``code`` input: :func:`module_closure` of its entry modules
     plus ``extra`` paths under ``src_root/ventreserve`` (files, or folders whose files all
-    count), as strings relative to ``relative_to`` (the workflow directory) when given."""
+    count), as strings (relative when ``src_root`` is: the Snakefile passes ``workflow``)."""
     src_root = Path(src_root)
     files = set(module_closure([entries] if isinstance(entries, str) else entries, src_root))
     for rel in extra:
@@ -126,8 +126,4 @@ def code_inputs(entries, src_root, extra=(), relative_to=None) -> list[str]:
             files.add(path)
         else:
             raise FileNotFoundError(f"extra code input {path} does not exist")
-    out = sorted(files)
-    if relative_to is not None:
-        root = Path(relative_to).resolve()
-        out = [f.resolve().relative_to(root) for f in out]
-    return [str(f) for f in out]
+    return [str(f) for f in sorted(files)]

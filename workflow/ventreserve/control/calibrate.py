@@ -61,13 +61,30 @@ def write_study_table(out, table: pd.DataFrame, module: str, argv, config_path: 
         "written_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")})
 
 
-def run_in_processes(execute, jobs: list) -> list:
-    """``[execute(job) for job in jobs]``, each job in its own spawned worker process when there
-    are several (each imports torch afresh; ``execute`` must be a module-level function)."""
+def _run_share(job):
+    """One worker's share of a study: the ``columns`` of each run's result, in share order
+    (module level, so that a spawned worker can unpickle it)."""
+    config_path, model_path, runs, columns = job
+    done = execute_runs(command_line_params(config_path), model_path, runs, logging.getLogger(__name__))
+    return [{k: res[k] for k in columns} for _, res in done]
+
+
+def run_study(config_path: str, model_path: str, runs: list[dict], shares: list[list[dict]], columns) -> pd.DataFrame:
+    """The ``columns`` of every run's result, in ``runs`` order. ``shares`` partition the runs;
+    each share runs in its own spawned worker process when there are several (each imports
+    torch afresh and uses one thread). A run's result does not depend on its share."""
+    jobs = [(config_path, model_path, share, tuple(columns)) for share in shares]
     if len(jobs) == 1:
-        return [execute(jobs[0])]
-    with ProcessPoolExecutor(len(jobs), mp_context=get_context("spawn")) as pool:
-        return list(pool.map(execute, jobs))
+        parts = [_run_share(jobs[0])]
+    else:
+        with ProcessPoolExecutor(len(jobs), mp_context=get_context("spawn")) as pool:
+            parts = list(pool.map(_run_share, jobs))
+    order = {r["run_id"]: i for i, r in enumerate(runs)}
+    rows = [None] * len(runs)
+    for share, part in zip(shares, parts):
+        for run, row in zip(share, part):
+            rows[order[run["run_id"]]] = row
+    return pd.DataFrame(rows)
 
 
 def command_line_params(config_path: str) -> dict:

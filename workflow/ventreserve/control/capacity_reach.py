@@ -26,8 +26,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from .calibrate import command_line_params, run_in_processes, write_study_table
-from .stage import compressor_table, execute_runs
+from .calibrate import command_line_params, run_study, write_study_table
+from .stage import compressor_table
 from .studies import study_runs
 
 MODULE = "ventreserve.control.capacity_reach"
@@ -49,24 +49,13 @@ def reach_runs(params: dict, scales) -> list[dict]:
     return study_runs({**params, "control": {**params["control"], "compressor_map": cm}}, "compressor")
 
 
-def _execute(job):
-    config_path, model_path, runs = job
-    params = command_line_params(config_path)
-    done = execute_runs(params, model_path, runs, logging.getLogger("capacity_reach"))
-    return [{k: res[k] for k in RUN_COLUMNS} | {"run_id": res["run_id"]} for _, res in done]
-
-
 def run_all(config_path: str, model_path: str, runs: list[dict], processes: int) -> pd.DataFrame:
     """Every run's result columns in ``runs`` order. The runs are dealt to at most ``processes``
     spawned workers, by whole case: all runs share one controller configuration, and a run's
     result does not depend on the batch it is in."""
     cases = list(dict.fromkeys(r["name"] for r in runs))
     shares = [[r for r in runs if cases.index(r["name"]) % processes == i] for i in range(min(processes, len(cases)))]
-    jobs = [(config_path, model_path, share) for share in shares]
-    parts = run_in_processes(_execute, jobs)
-    order = {r["run_id"]: i for i, r in enumerate(runs)}
-    rows = sorted((row for part in parts for row in part), key=lambda row: order[row["run_id"]])
-    return pd.DataFrame(rows).drop(columns="run_id")
+    return run_study(config_path, model_path, runs, shares, RUN_COLUMNS)
 
 
 def summarise(runs: pd.DataFrame) -> pd.DataFrame:

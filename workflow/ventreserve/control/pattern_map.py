@@ -43,8 +43,8 @@ from matplotlib.ticker import FuncFormatter, NullFormatter
 from scipy import stats
 
 from .. import ledger
-from .calibrate import command_line_params, grid_parser, run_in_processes, score, write_study_table
-from .stage import TABLE4_PATTERN, execute_runs, per_seed_pattern
+from .calibrate import command_line_params, grid_parser, run_study, score, write_study_table
+from .stage import TABLE4_PATTERN, per_seed_pattern
 from .studies import POLICIES, study_runs
 
 GRID = ("w_t", "w_b", "t_op_lim_c")  # the axes every run table has
@@ -72,14 +72,6 @@ def grid_runs(params: dict, w_t, w_b, t_op_lim, gamma_b=None, gamma_o=None) -> l
     return runs
 
 
-def _execute(job):
-    """One process's share (runs of whole batches): the result columns of each run."""
-    config_path, model_path, runs = job
-    params = command_line_params(config_path)
-    done = execute_runs(params, model_path, runs, logging.getLogger("pattern_map"))
-    return [{k: res[k] for k in RUN_COLUMNS} for _, res in done]
-
-
 def deal_batches(runs: list[dict], processes: int) -> list[list[dict]]:
     """The runs dealt to at most ``processes`` shares, a batch (one controller configuration:
     every axis but the per-run w_B, :func:`.stage.group_by_settings`) never split."""
@@ -94,14 +86,8 @@ def deal_batches(runs: list[dict], processes: int) -> list[list[dict]]:
 
 def run_grid(config_path: str, model_path: str, runs: list[dict], processes: int) -> pd.DataFrame:
     """Every run's result columns, in ``runs`` order; the shares of :func:`deal_batches` run
-    in spawned worker processes (each imports torch afresh and uses one thread)."""
-    shares = deal_batches(runs, processes)
-    jobs = [(config_path, model_path, share) for share in shares]
-    parts = run_in_processes(_execute, jobs)
-    order = {r["run_id"]: i for i, r in enumerate(runs)}
-    table = pd.DataFrame([row for part in parts for row in part])
-    table.index = [order[r["run_id"]] for share in shares for r in share]
-    return table.sort_index().reset_index(drop=True)
+    in spawned worker processes (:func:`.calibrate.run_study`)."""
+    return run_study(config_path, model_path, runs, deal_batches(runs, processes), RUN_COLUMNS)
 
 
 def score_interval(proposed: pd.DataFrame, n_resamples: int, confidence: float, seed: int) -> tuple[float, float]:
