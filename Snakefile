@@ -97,6 +97,16 @@ file_stage_targets("paper")
 include: "workflow/rules/targets.smk"
 
 
+# The default target (`snakemake` with no target, `snakemake --report FILE`) must be defined
+# here: Snakemake ignores `default_target: True` in an included file and restores the main
+# Snakefile's default after each include (snakemake/snakemake#2056, #2773), so with `all` in
+# targets.smk a bare `snakemake` had nothing to do and `--report` failed on an empty DAG.
+rule all:
+    default_target: True
+    input:
+        ALL_TARGETS,
+
+
 # The run ends by saying where things stand (ventreserve/paper/summary.py).
 onsuccess:
     from ventreserve.paper.summary import final_summary

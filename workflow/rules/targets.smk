@@ -1,6 +1,7 @@
-# Targets that only collect: `snakemake all` (the default) and one per stage,
+# Targets that only collect, one per stage,
 #   snakemake data battery mechanism control crosscheck paper
-# (each builds its stage's final outputs and what they need).
+# (each builds its stage's final outputs and what they need). `rule all`, the default
+# target, is in the main Snakefile: Snakemake ignores `default_target` in an included file.
 #
 # Where jobs run on a cluster (workflow/profiles/slurm): the compute rules declare
 # `threads: 1` (every stage is single-threaded; torch is set to one thread) and
@@ -42,12 +43,6 @@ localrules:
     paper_fig_anchors,
     paper_manuscript,
     paper_pdf,
-
-
-rule all:
-    default_target: True
-    input:
-        ALL_TARGETS,
 
 
 rule data:
