@@ -14,16 +14,22 @@ from snakemake.cli import get_argument_parser, parse_config
 REPO = Path(__file__).resolve().parents[1]
 DOCS = [REPO / "README.md", *sorted((REPO / "docs").glob("*.md"))]
 FENCE = re.compile(r"^```[^\n]*\n(.*?)^```", re.M | re.S)
+# An indented code block: lines indented by 4 or more spaces after a blank line (a list
+# item's continuation lines follow their item without one).
+INDENTED = re.compile(r"(?:\A|\n\n)((?: {4,}\S[^\n]*(?:\n|\Z))+)")
 SHELL_OPERATORS = ("|", "||", "&&", ";", "&")
 
 
 def command_lines(markdown: str) -> list[str]:
-    """Shell lines of the fenced blocks (backslash continuations joined) and the inline
-    code spans of the prose (which may wrap over a line break)."""
+    """Shell lines of the fenced and of the indented code blocks (backslash continuations
+    joined) and the inline code spans of the prose (which may wrap over a line break)."""
     lines = []
     for block in FENCE.findall(markdown):
         lines += block.replace("\\\n", " ").splitlines()
-    lines += re.findall(r"`([^`]+)`", FENCE.sub("", markdown).replace("\n", " "))
+    prose = FENCE.sub("", markdown)
+    for block in INDENTED.findall(prose):
+        lines += [line.strip() for line in block.replace("\\\n", " ").splitlines()]
+    lines += re.findall(r"`([^`]+)`", INDENTED.sub("\n", prose).replace("\n", " "))
     return lines
 
 
