@@ -99,7 +99,8 @@ def main():
     # MALLOC_MMAP_THRESHOLD_ the other two make the planner ~3.3x slower, see run.sh)
     malloc_env = {k: os.environ.get(k) for k in ("MALLOC_TRIM_THRESHOLD_", "MALLOC_TOP_PAD_", "MALLOC_MMAP_THRESHOLD_")}
     out = {"steps_measured": a.steps, "torch_threads": 1, "cpu_count": os.cpu_count(), "malloc_env": malloc_env,
-           "load_average_1min_at_start": os.getloadavg()[0], "machine_info": machine_info()}
+           "load_average_1min_at_start": os.getloadavg()[0], "machine_info": machine_info(),
+           "code_version": ledger.code_version()}
     for b in a.batches:
         nominal, specs = specs_for(params, b)
         model = sur.load(ROOT / "models" / "surrogate.pt", nominal)

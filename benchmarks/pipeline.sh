@@ -30,6 +30,9 @@ import paper_helpers as h
 from machine import machine_info
 from occupancy import core_occupancy
 
+sys.path.insert(0, "workflow")
+from ventreserve.ledger import code_version
+
 SNAKEMAKE = str(Path(".venv/bin/snakemake").resolve())
 CORES = 2  # the issue's machine; every run below is `snakemake -j2`
 CLEAN_TARGET_S, RERUN_TARGET_S, RERUN_P42A_TARGET_S, PEAK_RSS_TARGET_MB = 180.0, 60.0, 150.0, 1024.0
@@ -106,6 +109,7 @@ def rerun_after_change(wd: Path, raw: str) -> dict:
 
 
 MACHINE = machine_info()  # before the runs: the load average of an idle machine
+CODE = code_version()  # the checkout the copy is made from, before the runs
 with tempfile.TemporaryDirectory(prefix="ventreserve-bench-") as tmp:
     wd = h.make_sandbox(Path(tmp) / "wf", stages=None)
     clean = timed([SNAKEMAKE, f"-j{CORES}", "all"], wd)
@@ -137,6 +141,7 @@ out = {
     "job_peak_rss_mb": job_rss,
     "written_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
     "host": platform.node(), "cpus": os.cpu_count(), "data_source": "sample",
+    "code_version": CODE,
     # the speed of this kind of machine can drift during a run (2x seen on 2026-12-21)
     "machine_info": MACHINE, "machine_info_at_end": machine_info(),
     "load_avg_at_end": os.getloadavg(),
