@@ -17,7 +17,7 @@ from paper_helpers import make_sandbox, sandbox_env, snakemake  # noqa: E402
 # The workflow's rules and its collectors (no output, no run), from Snakemake's own parse of
 # the Snakefile, in a process of its own (the Snakefile edits sys.path and the environment).
 RULES_SCRIPT = """
-import json, sys
+import json
 from pathlib import Path
 from snakemake.api import SnakemakeApi
 from snakemake.settings.types import OutputSettings, ResourceSettings
