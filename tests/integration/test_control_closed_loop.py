@@ -11,12 +11,14 @@ import pytest
 import torch
 
 from control_helpers import TINY_SURROGATE as TINY
+from ventreserve.control import controller as controller_module
 from ventreserve.control import surrogate as sur
-from ventreserve.control.controller import (RECORD_COLUMNS, ControllerSettings, Departure, Policy, RunSpec, gates,
+from ventreserve.control.controller import (RECORD_COLUMNS, BatchController, ControllerSettings, Departure, Policy, RunSpec, gates,
                                             perturbed_plant, run_batch, run_closed_loop, run_metrics)
 from ventreserve.plant import simulate
 from ventreserve.plant.model import PlantState
 from ventreserve.plant.scenario import StressCase
+from ventreserve.plant.scenario import n_steps as n_steps_of
 
 
 def _short(base_config, plant):
@@ -60,6 +62,40 @@ def test_a_run_gives_the_same_result_alone_or_in_a_batch(base_config, plant, tin
         assert list(rec.cbf_status) == list(alone.cbf_status)
     # and different seeds are different runs
     assert not np.allclose(batch[0][0].u_c.iloc[:-1], batch[3][0].u_c.iloc[:-1])
+
+
+def test_identical_runs_are_planned_once_with_the_same_result_bit_for_bit(base_config, plant, tiny_model,
+                                                                          monkeypatch):
+    """Issue 14: runs whose re-plan inputs are identical (Table 4's barrier variants with one seed,
+    until a barrier first changes an action) are planned once and share the plan. The records
+    equal, bit for bit, those of the same batch with every run planned on its own, and the
+    sharing is real (fewer re-plans computed than asked for); runs of another seed, box or
+    reserve price are never merged."""
+    c, case, settings, dep = _short(base_config, plant)
+    pol = lambda n: Policy.from_config(n, c["policy_defaults"], c["policies"][n])  # noqa: E731
+    specs = [RunSpec(n, pol(n), plant, case, 3) for n in ("proposed", "comfort_cbf_only", "battery_cbf_only",
+                                                            "no_cbf", "low_fresh_floor")]
+    specs += [RunSpec("seed4", pol("proposed"), plant, case, 4),
+              RunSpec("wb", pol("proposed"), plant, case, 3, w_battery_per_k2h=settings.w_battery_per_k2h * 2)]
+    planned = []  # runs planned per re-plan
+    cem = controller_module.cem_minimise_batch
+    monkeypatch.setattr(controller_module, "cem_minimise_batch",
+                        lambda cost, mean, *a: planned.append(len(mean)) or cem(cost, mean, *a))
+    shared = run_batch(specs, tiny_model, settings, dep, plant.cabin.operative_air_weight)
+    rp = shared[0][1]["batch_replans"]
+    replans = -(-n_steps_of(case, plant.dt_s) // settings.control_interval_steps)
+    assert rp["requested"] == len(specs) * replans and rp["computed"] == sum(planned)
+    # first re-plan: the four barrier variants are one plan; other floor, seed and price are not
+    assert planned[0] == 4
+    assert rp["computed"] < rp["requested"]
+    own_key = BatchController._plan_key
+    monkeypatch.setattr(BatchController, "_plan_key", lambda self, i, *a: (i,) + own_key(self, i, *a))
+    alone = run_batch(specs, tiny_model, settings, dep, plant.cabin.operative_air_weight)
+    assert alone[0][1]["batch_replans"]["computed"] == rp["requested"]
+    cols = [k for k in shared[0][0].columns if k != "cbf_status"]
+    for spec, (a, _), (b, _) in zip(specs, shared, alone):
+        assert np.array_equal(a[cols].to_numpy(), b[cols].to_numpy(), equal_nan=True), spec.name
+        assert list(a.cbf_status) == list(b.cbf_status), spec.name
 
 
 def test_a_per_run_reserve_price_is_the_same_run_as_that_price_in_the_settings(base_config, plant, tiny_model):

@@ -172,6 +172,7 @@ class BatchController:
         fixed = np.array([np.clip(np.asarray(p.fixed_action if p.mode == "fixed" else (0, 0, 0), float), lo, hi)
                           for p, lo, hi in zip(self.policies, self.low, self.high)])
         self.proposal = np.where(self.mpc[:, None], self.plan[:, 0], fixed)
+        self.n_planned = self.n_plan_requests = 0  # re-plans computed / asked for (replan)
 
     # -- Eq. 8 -----------------------------------------------------------------------------
     def preview(self, d_preview: np.ndarray) -> dict:
@@ -221,14 +222,39 @@ class BatchController:
                 j = j + s.w_barrier_per_k2h * dt_h * (act[:, None, 0] * over_b.sum(0) + act[:, None, 1] * over_o.sum(0))
         return j.numpy().astype(float)
 
+    def _plan_key(self, i: int, x: np.ndarray, warm: np.ndarray, d_preview: np.ndarray) -> tuple:
+        """Everything the re-plan of run ``i`` depends on, as bytes: its state, warm start,
+        preview, action box, Eq. 8 reserve price, planning-barrier terms and the state of its
+        random generator. Two runs with equal keys get the same plan and leave their
+        generators in the same state (the CEM is a deterministic function of these)."""
+        ext = bool(self.planning_barriers[i])
+        return (x.tobytes(), warm.tobytes(), d_preview.tobytes(), self.low[i].tobytes(), self.high[i].tobytes(),
+                self.w_battery[i].tobytes(), ext, self.active[i].tobytes() if ext else b"",
+                repr(self.rngs[i].bit_generator.state))
+
     def replan(self, rows: np.ndarray, x: np.ndarray, d_preview: np.ndarray) -> None:
+        """New plans for the runs ``rows``. Runs whose re-plan inputs are identical
+        (:meth:`_plan_key`: e.g. Table 4's policies that differ only in their barriers, with one
+        seed, until a barrier first changes an action) are planned once: the first of them is
+        planned and the others take its plan and its generator state, which is what planning
+        them again would give, bit for bit, at a fraction of the cost."""
         warm = np.concatenate([self.plan[rows, 1:], self.plan[rows, -1:]], axis=1)  # shift by one interval
+        first: dict = {}
+        rep = np.array([first.setdefault(self._plan_key(i, x[j], warm[j], d_preview[j]), j)
+                        for j, i in enumerate(rows)])
+        uniq = np.flatnonzero(rep == np.arange(len(rows)))  # positions of the runs planned
+        u_rows = rows[uniq]
         h = self.s.horizon_intervals
-        low = np.repeat(self.low[rows, None, :], h, axis=1)
-        high = np.repeat(self.high[rows, None, :], h, axis=1)
-        pre = self.preview(d_preview)
-        best = cem_minimise_batch(lambda smp: self.cost(rows, smp, x, pre), warm, low, high, self.s.cem,
-                                  [self.rngs[i] for i in rows])
+        low = np.repeat(self.low[u_rows, None, :], h, axis=1)
+        high = np.repeat(self.high[u_rows, None, :], h, axis=1)
+        pre = self.preview(d_preview[uniq])
+        best = cem_minimise_batch(lambda smp: self.cost(u_rows, smp, x[uniq], pre), warm[uniq], low, high,
+                                  self.s.cem, [self.rngs[i] for i in u_rows])
+        best = best[np.searchsorted(uniq, rep)]
+        for j in np.flatnonzero(rep != np.arange(len(rows))):
+            self.rngs[rows[j]].bit_generator.state = self.rngs[rows[rep[j]]].bit_generator.state
+        self.n_planned += len(uniq)
+        self.n_plan_requests += len(rows)
         self.plan[rows] = best
         self.proposal[rows] = best[:, 0]
 
@@ -329,7 +355,8 @@ def run_batch(runs, model: Surrogate, settings: ControllerSettings, departure: D
 
     ``record`` has one row per plant step (the state at the start of the step and the action
     applied during it) plus a last row with the final state and NaN actions; ``info`` holds
-    the preconditioning summary and the CBF status counts.
+    the preconditioning summary, the CBF status counts and the batch's re-plan counts (runs
+    re-planned, and runs that took an identical run's plan: :meth:`BatchController.replan`).
     """
     runs = list(runs)
     if not runs:
@@ -393,7 +420,8 @@ def run_batch(runs, model: Surrogate, settings: ControllerSettings, departure: D
                                "battery_share_proposed": r[:, 17], "cbf_status": status_rec[i].astype(str),
                                "q_bus_w": r[:, 18], "q_cab_w": r[:, 19], "q_bat_w": r[:, 20], "p_comp_w": r[:, 21]})
         counts = {s: int((status_rec[i, :steps] == s).sum()) for s in cbf.STATUSES}
-        out.append((record, {"precondition": pre[i][1], "cbf_status_counts": counts}))
+        out.append((record, {"precondition": pre[i][1], "cbf_status_counts": counts,
+                             "batch_replans": {"computed": ctl.n_planned, "requested": ctl.n_plan_requests}}))
     return out
 
 

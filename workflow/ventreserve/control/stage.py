@@ -118,6 +118,9 @@ def execute_runs(params, model_path, runs, log=None):
             changed = {f"{sec}.{k}": v for sec in RUN_OVERRIDES for k, v in cc[sec].items() if c[sec][k] != v}
             log.info("batch of %d runs (settings overridden: %s): %.1f s, %.2f drives/s", len(specs),
                      changed or "none", wall_s, len(specs) / wall_s)
+            rp = results[0][1]["batch_replans"] if results else {"computed": 0, "requested": 0}
+            log.info("re-plans: %d computed for %d asked (the rest shared with an identical run)", rp["computed"],
+                     rp["requested"])
         for i, spec, (record, info) in zip(idx, specs, results):
             m = run_metrics(record, g["settling_s"], settings.t_op_set_c, spec.plant.dt_s)
             res = {**{k: v for k, v in runs[i].items()}, **m, **gates(m, g),
