@@ -2,9 +2,10 @@
 
 Each batch is a slice of the real studies (Table 4 policies x seeds, then robustness cases)
 run by the workflow's own batched closed loop with the config's MPC and CBF settings, on
-one torch thread. A batch drives the first ``--steps`` plant steps of the stress drive
-(default 120 of 435: departure, approach and the high-power event, where the projection
-works hardest); drives per second = runs x steps / wall / steps per drive. Then the whole
+one torch thread. A batch plans the identical re-plans of its runs once, which a batch of 1
+cannot (``replans_batch<n>`` says how many it computed). A batch drives the first ``--steps``
+plant steps of the stress drive (default 120 of 435: departure, approach and the high-power
+event, where the projection works hardest); drives per second = runs x steps / wall / steps per drive. Then the whole
 study of the issue (Table 4 and robustness, 10 seeds: 280 full-length drives) runs split over
 one process per core, and its wall time is the ``study_280_drives_wall_s`` the 120 s target is
 held to (``--no-study`` skips it). Writes results/benchmarks/controller.json.
@@ -107,8 +108,11 @@ def main():
         steps_drive = n_steps(specs[0].case, nominal.dt_s)
         short = [replace(s, case=replace(s.case, drive_duration_s=a.steps * nominal.dt_s)) for s in specs]
         t0 = time.perf_counter()
-        run_batch(short, model, settings, dep, nominal.cabin.operative_air_weight)
+        done = run_batch(short, model, settings, dep, nominal.cabin.operative_air_weight)
         wall = time.perf_counter() - t0
+        # runs with identical re-plan inputs share one plan (BatchController.replan): part of a
+        # batch's speed-up over a batch of 1 is this sharing, not faster arithmetic
+        out[f"replans_batch{b}"] = done[0][1]["batch_replans"]
         rate = len(short) * a.steps / wall / steps_drive
         out[f"drives_per_s_batch{b}"] = rate
         out[f"wall_s_batch{b}"] = wall
