@@ -5,10 +5,11 @@ run by the workflow's own batched closed loop with the config's MPC and CBF sett
 one torch thread. A batch plans the identical re-plans of its runs once, which a batch of 1
 cannot (``replans_batch<n>`` says how many it computed). A batch drives the first ``--steps``
 plant steps of the stress drive (default 120 of 435: departure, approach and the high-power
-event, where the projection works hardest); drives per second = runs x steps / wall / steps per drive. Then the whole
-study of the issue (Table 4 and robustness, 10 seeds: 280 full-length drives) runs split over
-one process per core, and its wall time is the ``study_280_drives_wall_s`` the 120 s target is
-held to (``--no-study`` skips it). Writes results/benchmarks/controller.json.
+event, where the projection works hardest); drives per second = runs x steps / wall / steps
+per drive. Then the whole study of the issue (Table 4 and robustness, 10 seeds: 280
+full-length drives) runs split over one process per core, and its wall time is the
+``study_280_drives_wall_s`` the 120 s target is held to (``--no-study`` skips it). Writes
+results/benchmarks/controller.json.
 
     ./run.sh python benchmarks/controller.py   (run.sh's environment, heap settings included;
     needs models/surrogate.pt: ./run.sh snakemake -j1 models/surrogate.pt)

@@ -15,26 +15,27 @@ every run is bit-for-bit the same in both. Writes results/benchmarks/replan_shar
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from pathlib import Path
 
 import numpy as np
 import torch
 
-from machine import machine_info
-from ventreserve import ledger
-from ventreserve.config_io import load_config
-from ventreserve.control import stage
-from ventreserve.control.controller import BatchController, run_batch
-from ventreserve.control.studies import STUDIES, n_jobs, study_runs
-
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+
+from control_helpers import planned_alone  # noqa: E402
+from machine import machine_info  # noqa: E402
+
+from ventreserve import ledger  # noqa: E402
+from ventreserve.config_io import load_config  # noqa: E402
+from ventreserve.control import stage  # noqa: E402
+from ventreserve.control.controller import BatchController, run_batch  # noqa: E402
+from ventreserve.control.studies import STUDIES, n_jobs, study_runs  # noqa: E402
+
 SHARED_KEY = BatchController._plan_key
-
-
-def own_key(self, i, *args):
-    """A re-plan key no other run has: every run planned on its own."""
-    return (i,) + SHARED_KEY(self, i, *args)
+OWN_KEY = planned_alone(SHARED_KEY)  # every run planned on its own
 
 
 def run_job(params, runs, shared: bool):
@@ -46,7 +47,7 @@ def run_job(params, runs, shared: bool):
         counts.append(done[0][1]["batch_replans"])
         return done
 
-    BatchController._plan_key = SHARED_KEY if shared else own_key
+    BatchController._plan_key = SHARED_KEY if shared else OWN_KEY
     stage.run_batch = counted_run_batch
     try:
         t0 = time.perf_counter()

@@ -47,3 +47,10 @@ def random_cost_inputs(rng, runs: int, steps: int, population: int, horizon_inte
                  axis=2)
     samples = rng.uniform(0.0, 1.0, (runs, population, horizon_intervals, 3))
     return x, d, samples
+
+
+def planned_alone(plan_key):
+    """``BatchController._plan_key`` made unique per run (the run's index first), so that no two
+    runs share a re-plan: the closed loop without re-plan sharing, for the sharing test
+    (tests/integration/test_control_closed_loop.py) and benchmarks/replan_sharing.py."""
+    return lambda self, i, *args: (i,) + plan_key(self, i, *args)

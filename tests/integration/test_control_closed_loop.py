@@ -11,14 +11,14 @@ import pytest
 import torch
 
 from control_helpers import TINY_SURROGATE as TINY
+from control_helpers import planned_alone
 from ventreserve.control import controller as controller_module
 from ventreserve.control import surrogate as sur
-from ventreserve.control.controller import (RECORD_COLUMNS, BatchController, ControllerSettings, Departure, Policy, RunSpec, gates,
-                                            perturbed_plant, run_batch, run_closed_loop, run_metrics)
+from ventreserve.control.controller import (RECORD_COLUMNS, BatchController, ControllerSettings, Departure, Policy,
+                                            RunSpec, gates, perturbed_plant, run_batch, run_closed_loop, run_metrics)
 from ventreserve.plant import simulate
 from ventreserve.plant.model import PlantState
-from ventreserve.plant.scenario import StressCase
-from ventreserve.plant.scenario import n_steps as n_steps_of
+from ventreserve.plant.scenario import StressCase, n_steps
 
 
 def _short(base_config, plant):
@@ -83,13 +83,12 @@ def test_identical_runs_are_planned_once_with_the_same_result_bit_for_bit(base_c
                         lambda cost, mean, *a: planned.append(len(mean)) or cem(cost, mean, *a))
     shared = run_batch(specs, tiny_model, settings, dep, plant.cabin.operative_air_weight)
     rp = shared[0][1]["batch_replans"]
-    replans = -(-n_steps_of(case, plant.dt_s) // settings.control_interval_steps)
+    replans = -(-n_steps(case, plant.dt_s) // settings.control_interval_steps)
     assert rp["requested"] == len(specs) * replans and rp["computed"] == sum(planned)
     # first re-plan: the four barrier variants are one plan; other floor, seed and price are not
     assert planned[0] == 4
     assert rp["computed"] < rp["requested"]
-    own_key = BatchController._plan_key
-    monkeypatch.setattr(BatchController, "_plan_key", lambda self, i, *a: (i,) + own_key(self, i, *a))
+    monkeypatch.setattr(BatchController, "_plan_key", planned_alone(BatchController._plan_key))
     alone = run_batch(specs, tiny_model, settings, dep, plant.cabin.operative_air_weight)
     assert alone[0][1]["batch_replans"]["computed"] == rp["requested"]
     cols = [k for k in shared[0][0].columns if k != "cbf_status"]

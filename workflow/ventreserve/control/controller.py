@@ -242,7 +242,8 @@ class BatchController:
         first: dict = {}
         rep = np.array([first.setdefault(self._plan_key(i, x[j], warm[j], d_preview[j]), j)
                         for j, i in enumerate(rows)])
-        uniq = np.flatnonzero(rep == np.arange(len(rows)))  # positions of the runs planned
+        planned = rep == np.arange(len(rows))  # the first run of each key is planned
+        uniq = np.flatnonzero(planned)
         u_rows = rows[uniq]
         h = self.s.horizon_intervals
         low = np.repeat(self.low[u_rows, None, :], h, axis=1)
@@ -251,7 +252,7 @@ class BatchController:
         best = cem_minimise_batch(lambda smp: self.cost(u_rows, smp, x[uniq], pre), warm[uniq], low, high,
                                   self.s.cem, [self.rngs[i] for i in u_rows])
         best = best[np.searchsorted(uniq, rep)]
-        for j in np.flatnonzero(rep != np.arange(len(rows))):
+        for j in np.flatnonzero(~planned):
             self.rngs[rows[j]].bit_generator.state = self.rngs[rows[rep[j]]].bit_generator.state
         self.n_planned += len(uniq)
         self.n_plan_requests += len(rows)

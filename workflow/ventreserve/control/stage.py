@@ -118,7 +118,7 @@ def execute_runs(params, model_path, runs, log=None):
             changed = {f"{sec}.{k}": v for sec in RUN_OVERRIDES for k, v in cc[sec].items() if c[sec][k] != v}
             log.info("batch of %d runs (settings overridden: %s): %.1f s, %.2f drives/s", len(specs),
                      changed or "none", wall_s, len(specs) / wall_s)
-            rp = results[0][1]["batch_replans"] if results else {"computed": 0, "requested": 0}
+            rp = results[0][1]["batch_replans"]  # one figure for the batch
             log.info("re-plans: %d computed for %d asked (the rest shared with an identical run)", rp["computed"],
                      rp["requested"])
         for i, spec, (record, info) in zip(idx, specs, results):
