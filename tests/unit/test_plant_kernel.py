@@ -42,13 +42,14 @@ def test_step_leaves_its_input_state_alone_and_matches_simulate(plant):
 def test_kept_outputs_are_the_full_runs_arrays(plant):
     """``outputs`` only chooses what to keep (the step then builds only those flows): each kept
     array is bit-identical to the same array of a run that keeps everything, in both bus modes
-    and with a reserved battery share."""
+    with and without a reserved battery share (a run that keeps no ``q_unused_w`` takes
+    ``bus.served_w``, the others ``bus.allocate_w``)."""
     rng = np.random.default_rng(5)
     steps, n = 40, 9
     x0 = PlantState(rng.uniform(24, 32, n), rng.uniform(28, 40, n), rng.uniform(500, 1200, n), rng.uniform(30, 39, n))
-    u_c, f, share = rng.uniform(0, 1, (steps, n)), rng.uniform(0.1, 1, (1, n)), rng.uniform(0, 1, (steps, n))
+    u_c, f, shares = rng.uniform(0, 1, (steps, n)), rng.uniform(0.1, 1, (1, n)), (rng.uniform(0, 1, (steps, n)), 0.0)
     power = rng.uniform(0, 120e3, (steps, 1))
-    for mode in ("shared", "decoupled"):
+    for mode, share in ((mode, share) for mode in ("shared", "decoupled") for share in shares):
         full = simulate(plant, x0, u_c, f, 40.0, 800.0, power, battery_share=share, mode=mode)
         assert {"q_cab_req_w", "q_unused_w", "q_fresh_w", "q_gen_w", "p_comp_w", "t_op_c"} <= set(full)
         for keep in (("q_gen_w",), ("q_unused_w", "t_b_c"), ("q_cab_req_w", "q_fresh_w", "t_op_c"), ("p_comp_w",)):
