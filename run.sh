@@ -64,12 +64,17 @@ fi
 # A .venv copied or moved from another checkout: its editable install (and its scripts'
 # #! lines) point at the original. Re-point the editable install here (offline: no
 # dependency resolution, the venv's own setuptools), and run everything through
-# `python -m`, which does not read those #! lines.
+# `python -m`, which does not read those #! lines. $VENV/.editable_checkout records the
+# checkout a re-pointed install points at, so the next call does not repeat it (~1.3 s).
 made_for=$(sed -n 's/^VIRTUAL_ENV=["'\'']\{0,1\}\([^"'\'']*\).*/\1/p' "$VENV/bin/activate" | head -n 1)
-if [ -n "$made_for" ] && [ "$(cd "$made_for" 2>/dev/null && pwd -P)" != "$(cd "$VENV" && pwd -P)" ]; then
+if [ -n "$made_for" ] && [ "$(cd "$made_for" 2>/dev/null && pwd -P)" != "$(cd "$VENV" && pwd -P)" ] \
+   && [ "$(cat "$VENV/.editable_checkout" 2>/dev/null)" != "$(pwd -P)" ]; then
   echo "[run.sh] $VENV was made for $made_for: re-pointing its editable install at $HERE" >&2
-  pip_install --no-deps --no-build-isolation -e . \
-    || echo "[run.sh] could not re-point the editable install; this checkout's code is still used (PYTHONPATH)" >&2
+  if pip_install --no-deps --no-build-isolation -e .; then
+    pwd -P > "$VENV/.editable_checkout"
+  else
+    echo "[run.sh] could not re-point the editable install; this checkout's code is still used (PYTHONPATH)" >&2
+  fi
 fi
 export PATH="$HERE/$VENV/bin:$PATH"
 export PYTHONPATH="$HERE/workflow${PYTHONPATH:+:$PYTHONPATH}"

@@ -95,16 +95,18 @@ def test_run_sh_in_a_copied_checkout_runs_the_copy(tmp_path):
     copy = _checkout(tmp_path / "copy")
     # the venv copied along (hard links: quick, no disk; pip replaces files, never edits them)
     subprocess.run(["cp", "-al", str(venv), str(copy / ".venv")], check=True)
-    proc = subprocess.run(["./run.sh", "python", "-c",
-                           "import ventreserve, ventreserve.ledger as l; print(ventreserve.__file__); "
-                           "print(l.code_version()['commit'])"],
-                          cwd=copy, capture_output=True, text=True, timeout=600,
-                          env={k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")})
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    where, commit = proc.stdout.split()
-    assert where == str(copy / "workflow" / "ventreserve" / "__init__.py")
-    assert commit == _git(copy, "rev-parse", "HEAD")
-    assert "re-pointing its editable install" in proc.stderr
+    for call in ("first", "second"):
+        proc = subprocess.run(["./run.sh", "python", "-c",
+                               "import ventreserve, ventreserve.ledger as l; print(ventreserve.__file__); "
+                               "print(l.code_version()['commit'])"],
+                              cwd=copy, capture_output=True, text=True, timeout=600,
+                              env={k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")})
+        assert proc.returncode == 0, proc.stderr[-3000:]
+        where, commit = proc.stdout.split()
+        assert where == str(copy / "workflow" / "ventreserve" / "__init__.py")
+        assert commit == _git(copy, "rev-parse", "HEAD")
+        # re-pointed once; the second call finds it done (.venv/.editable_checkout)
+        assert ("re-pointing its editable install" in proc.stderr) == (call == "first"), proc.stderr[-3000:]
     # the original's venv still imports the original (the copy's pip did not edit shared files)
     orig = subprocess.run([str(venv / "bin" / "python"), "-c", "import ventreserve; print(ventreserve.__file__)"],
                           cwd="/", capture_output=True, text=True, check=True,
