@@ -42,8 +42,8 @@ def test_step_leaves_its_input_state_alone_and_matches_simulate(plant):
 def test_kept_outputs_are_the_full_runs_arrays(plant):
     """``outputs`` only chooses what to keep (the step then builds only those flows): each kept
     array is bit-identical to the same array of a run that keeps everything, in both bus modes
-    with and without a reserved battery share (a run that keeps no ``q_unused_w`` takes
-    ``bus.served_w``, the others ``bus.allocate_w``)."""
+    with and without a reserved battery share (a run that keeps no ``q_unused_w`` asks
+    ``bus.allocate_w`` for no unused bus)."""
     rng = np.random.default_rng(5)
     steps, n = 40, 9
     x0 = PlantState(rng.uniform(24, 32, n), rng.uniform(28, 40, n), rng.uniform(500, 1200, n), rng.uniform(30, 39, n))

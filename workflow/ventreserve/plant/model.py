@@ -88,14 +88,10 @@ def _core(params: PlantParams, x: PlantState, q_bus_w, g_fresh, v_fresh, battery
     del q_env, q_trim
     q_cab_req_w = cabin.cabin_request_w(q_load_w, x.t_a_c, cabin_air_target_c(params, x), a.k_cab_w_per_k)
     q_bat_req_w = battery.battery_request_w(x.t_b_c, a.t_bat_set_c, a.k_bat_w_per_k)
-    if flow_names is None or "q_unused_w" in flow_names:
-        q_cab_w, q_bat_w, q_unused_w = bus.allocate_w(
-            q_bus_w, q_cab_req_w, q_bat_req_w, battery_share, mode, a.decoupled_battery_capacity_w
-        )
-    else:
-        q_cab_w, q_bat_w = bus.served_w(q_bus_w, q_cab_req_w, q_bat_req_w, battery_share, mode,
-                                        a.decoupled_battery_capacity_w)
-        q_unused_w = None
+    q_cab_w, q_bat_w, q_unused_w = bus.allocate_w(
+        q_bus_w, q_cab_req_w, q_bat_req_w, battery_share, mode, a.decoupled_battery_capacity_w,
+        unused=flow_names is None or "q_unused_w" in flow_names,
+    )
     flows = {"q_bus_w": q_bus_w, "q_cab_req_w": q_cab_req_w, "q_bat_req_w": q_bat_req_w, "q_cab_w": q_cab_w,
              "q_bat_w": q_bat_w, "q_unused_w": q_unused_w, "q_fresh_w": q_fresh}
     if flow_names is not None:
