@@ -20,7 +20,7 @@ import sys
 import time
 from pathlib import Path
 
-from machine import machine_info
+from machine import keep_heap, machine_info
 
 ROOT = Path(__file__).resolve().parents[1]
 TRIALS = 3
@@ -55,18 +55,6 @@ def main() -> int:
     ledger.write_json(ROOT / "results" / "benchmarks" / "atlas.json", result)
     print(json.dumps({k: v for k, v in result.items() if k != "per_trial"}, indent=2))
     return 0
-
-
-def keep_heap() -> bool:
-    """glibc heap trimming off (see benchmarks/plant.py)."""
-    import ctypes
-    import ctypes.util
-
-    name = ctypes.util.find_library("c")
-    if not name:
-        return False
-    libc = ctypes.CDLL(name)
-    return bool(libc.mallopt(-1, 2**31 - 1) and libc.mallopt(-2, 64 << 20))
 
 
 def trial() -> int:

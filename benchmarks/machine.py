@@ -83,5 +83,27 @@ def machine_info() -> dict:
     }
 
 
+def keep_heap() -> bool:
+    """Stop glibc from trimming the heap after every free, as run.sh does for the workflow
+    (for the benchmarks run with ``.venv/bin/python``: plant.py, atlas.py).
+
+    The plant's temporaries (80 kB for a batch of 10,000) sit at the top of the heap; with
+    glibc's default 128 kB trim threshold, freeing them returns the pages to the kernel and
+    the next step faults them in again. Measured here: ~2.7e7 or ~4.5e7 scenario-steps/s
+    depending on the process, ~4.9e7 in every process with trimming off. run.sh sets the
+    same through MALLOC_TRIM_THRESHOLD_ / MALLOC_TOP_PAD_ / MALLOC_MMAP_THRESHOLD_ for the workflow."""
+    import ctypes
+    import ctypes.util
+
+    name = ctypes.util.find_library("c")
+    if not name:
+        return False
+    libc = ctypes.CDLL(name)
+    m_trim_threshold, m_top_pad, m_mmap_threshold = -1, -2, -3
+    # the mmap threshold as run.sh sets it (32 MiB): fixing the other two freezes it at 128 kB
+    return bool(libc.mallopt(m_trim_threshold, 2**31 - 1) and libc.mallopt(m_top_pad, 64 << 20)
+                and libc.mallopt(m_mmap_threshold, 32 << 20))
+
+
 if __name__ == "__main__":
     print(json.dumps(machine_info(), indent=2))

@@ -123,8 +123,8 @@ def main() -> int:
         "target_ratio_to_bare_numpy": TARGET_RATIO,
         "meets_ratio_target_median": bool(statistics.median(ratios) >= TARGET_RATIO),
         "code_version": ledger.code_version(),
-        "note": "each trial is a fresh process with glibc heap trimming off (see keep_heap); with the default "
-                "trimming the same code measures ~2.7e7 or ~4.5e7 scenario-steps/s depending on the process",
+        "note": "each trial is a fresh process with glibc heap trimming off (see machine.keep_heap); with the "
+                "default trimming the same code measures ~2.7e7 or ~4.5e7 scenario-steps/s depending on the process",
         "per_trial": runs,
     }
     out = ROOT / "results" / "benchmarks" / "plant.json"
@@ -133,28 +133,9 @@ def main() -> int:
     return 0
 
 
-def keep_heap() -> bool:
-    """Stop glibc from trimming the heap after every free.
-
-    The plant's temporaries (80 kB for a batch of 10,000) sit at the top of the heap; with
-    glibc's default 128 kB trim threshold, freeing them returns the pages to the kernel and
-    the next step faults them in again. Measured here: ~2.7e7 or ~4.5e7 scenario-steps/s
-    depending on the process, ~4.9e7 in every process with trimming off. run.sh sets the
-    same through MALLOC_TRIM_THRESHOLD_ / MALLOC_TOP_PAD_ / MALLOC_MMAP_THRESHOLD_ for the workflow."""
-    import ctypes
-    import ctypes.util
-
-    name = ctypes.util.find_library("c")
-    if not name:
-        return False
-    libc = ctypes.CDLL(name)
-    m_trim_threshold, m_top_pad, m_mmap_threshold = -1, -2, -3
-    # the mmap threshold as run.sh sets it (32 MiB): fixing the other two freezes it at 128 kB
-    return bool(libc.mallopt(m_trim_threshold, 2**31 - 1) and libc.mallopt(m_top_pad, 64 << 20)
-                and libc.mallopt(m_mmap_threshold, 32 << 20))
-
-
 def trial() -> int:
+    from machine import keep_heap  # here, not at the top: tests load this file alone
+
     heap_kept = keep_heap()
     # One core: the process is pinned to a single CPU (numpy's element-wise kernels are
     # single-threaded anyway; the plant uses no BLAS). Thread-count variables are left

@@ -3,6 +3,7 @@ the checkout for the tests that run the workflow."""
 
 from __future__ import annotations
 
+import re
 import shutil
 import threading
 import time
@@ -106,3 +107,13 @@ def fast_http(**overrides):
                                "backoff_max_s": 5.0, "min_interval_s": 0.0, **overrides})
     http = Http(settings, sleep=waits.append)
     return http, waits
+
+
+def dry_run_jobs(text) -> dict:
+    """Rule -> job count from the 'Job stats' table of a Snakemake dry run's output ({} when
+    there is nothing to be done)."""
+    if "Nothing to be done" in text:
+        return {}
+    table = text.split("Job stats:", 1)[1]
+    return {m.group(1): int(m.group(2)) for m in re.finditer(r"^(\w+)\s+(\d+)\s*$", table, re.M)
+            if m.group(1) != "total"}

@@ -18,7 +18,6 @@ from __future__ import annotations
 import hashlib
 import io
 import json
-import re
 import subprocess
 import sys
 import urllib.parse
@@ -30,7 +29,7 @@ import pytest
 import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from data_helpers import REPO, Reply, ScriptedServer, copy_checkout  # noqa: E402
+from data_helpers import REPO, Reply, ScriptedServer, copy_checkout, dry_run_jobs  # noqa: E402
 
 from ventreserve.data import p42a, samples  # noqa: E402
 
@@ -156,14 +155,6 @@ def _snakemake(work, mode, targets, *args, ok=True):
     return text
 
 
-def _jobs(text) -> dict:
-    if "Nothing to be done" in text:
-        return {}
-    table = text.split("Job stats:", 1)[1]
-    return {m.group(1): int(m.group(2)) for m in re.finditer(r"^(\w+)\s+(\d+)\s*$", table, re.M)
-            if m.group(1) != "total"}
-
-
 def _bad_files_outside_rejected(raw: Path) -> list:
     return [p for p in raw.rglob("*") if p.is_file() and "rejected" not in p.parts and ".verify" not in p.parts
             and p.name not in ("fetch_record.json", "manifest.json")]
@@ -209,16 +200,16 @@ def test_real_layouts_fetch_parse_merge_fit_in_real_mode(env):
     assert fit["p42a.n_tests"]["value"] == 2
     # Nothing reruns on an unchanged tree, and nothing is downloaded again.
     n_req = len(srv.requests)
-    assert _jobs(_snakemake(work, "real", targets, "-n")) == {}
+    assert dry_run_jobs(_snakemake(work, "real", targets, "-n")) == {}
     # A changed raw file shows in a dry run: the fetch reruns, accepts it as 'user', and the fit follows.
     f = work / "data/raw/p42a/phase_2/40C/P42A_HCGT_40C_Channel_1.csv"
     f.write_bytes(dep.osf_files["phase_1/40C/P42A_HCGT_40C_Channel_1.csv"])
-    jobs = _jobs(_snakemake(work, "real", targets, "-n"))
+    jobs = dry_run_jobs(_snakemake(work, "real", targets, "-n"))
     assert jobs.get("fetch_p42a") == 1 and jobs.get("p42a_fit") == 1 and "fetch_kuleuven" not in jobs
     _snakemake(work, "real", targets)
     pman = json.loads((work / "data/raw/p42a/manifest.json").read_text())
     assert {f["path"].split("/")[3]: f["origin"] for f in pman["files"]} == {"phase_1": "real", "phase_2": "user"}
-    assert len(srv.requests) == n_req and _jobs(_snakemake(work, "real", targets, "-n")) == {}
+    assert len(srv.requests) == n_req and dry_run_jobs(_snakemake(work, "real", targets, "-n")) == {}
 
 
 @pytest.mark.parametrize("fault", ["html", "bad_crc", "zip_bomb"])
