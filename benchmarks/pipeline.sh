@@ -14,7 +14,9 @@
 #                       benchmark file and the closed-loop batches' share of their sum;
 #   <run>.occupancy     how busy the two cores were (benchmarks/occupancy.py, from Snakemake's
 #                       job stamps): all_cores_busy_share near 1 means the run is work-bound,
-#                       so no scheduling change can shorten it.
+#                       so no scheduling change can shorten it;
+#   <run>.spans         every job's rule, start and end second (the same stamps), drawn as
+#                       results/benchmarks/pipeline_timeline.png (one panel per run).
 # Takes minutes: run it once, on an otherwise idle machine.
 #   benchmarks/pipeline.sh [RAW_FILE]   RAW_FILE (relative to the workflow) for (2) defaults to
 #   the first file of data/raw/gotion/manifest.json.
@@ -28,7 +30,7 @@ sys.path.insert(0, "tests")
 sys.path.insert(0, "benchmarks")
 import paper_helpers as h
 from machine import machine_info
-from occupancy import core_occupancy
+from occupancy import core_occupancy, draw_timeline, job_spans
 
 sys.path.insert(0, "workflow")
 from ventreserve.ledger import code_version
@@ -84,7 +86,7 @@ def timed(cmd, cwd):
     occupancy = core_occupancy(proc.stdout + "\n" + proc.stderr, CORES)
     # ru_maxrss of children is the largest single process (snakemake or one job) so far
     return {"wall_s": round(wall, 2), "peak_rss_mb": round(max(peak_kb, before) / 1024, 1), "jobs": jobs,
-            "occupancy": occupancy}
+            "occupancy": occupancy, "spans": job_spans(proc.stdout + "\n" + proc.stderr)}
 
 
 def first_raw_file(wd: Path, dataset: str, fallback: str) -> str:
@@ -158,6 +160,13 @@ out = {
             "the 1-minute target applies to a single-stage rerun (rerun_after_raw_change)",
 }
 Path("results/benchmarks").mkdir(parents=True, exist_ok=True)
+# where a person would rather look than read: every job of the three runs on its core lane
+draw_timeline({"clean snakemake -j2 all": clean["spans"],
+               f"rerun after a change of {single['changed_file']}": single["spans"],
+               f"rerun after a change of {wide['changed_file']}": wide["spans"]},
+              "results/benchmarks/pipeline_timeline.png", CORES,
+              title=f"benchmarks/pipeline.sh, {CODE['commit'][:7]}{' (dirty)' if CODE['dirty'] else ''}, "
+                    f"{out['written_utc']}, reference kernel {MACHINE.get('reference_kernel_ms')} ms")
 tmp = Path("results/benchmarks/.pipeline.json.tmp")
 tmp.write_text(json.dumps(out, indent=2) + "\n")
 tmp.replace("results/benchmarks/pipeline.json")

@@ -104,3 +104,62 @@ def test_core_occupancy_refuses_a_log_without_finished_jobs(occupancy):
         occupancy.core_occupancy(LOG, cores=0)
     # a job that never finished is not counted
     assert [s["rule"] for s in occupancy.job_spans(unfinished)] == ["fetch_kuleuven"]
+
+
+def test_core_lanes_never_overlap_and_use_no_more_lanes_than_jobs_at_once(occupancy):
+    spans = occupancy.job_spans(LOG)
+    lanes = occupancy.core_lanes(spans)
+    assert len(lanes) == len(spans) and max(lanes) + 1 == 2  # two jobs at once at most in this log
+    for lane in set(lanes):
+        mine = sorted((s["start_s"], s["end_s"]) for s, k in zip(spans, lanes) if k == lane)
+        assert all(end <= nxt for (_, end), (nxt, _) in zip(mine, mine[1:]))
+    # fetch_p42a starts (5 s) when fetch_kuleuven's lane frees: it takes that lane, not a third
+    p42a = next(k for s, k in zip(spans, lanes) if s["rule"] == "fetch_p42a")
+    assert p42a == lanes[[s["rule"] for s in spans].index("fetch_kuleuven")]
+
+
+def test_timeline_figure_is_a_png_with_a_panel_per_run(occupancy, tmp_path):
+    spans = occupancy.job_spans(LOG)
+    path = tmp_path / "timeline.png"
+    occupancy.draw_timeline({"clean": spans, "rerun": spans[:1]}, path, cores=2)
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 5000
+
+
+# Two closed-loop batch jobs as this workflow's `snakemake -j2 all` logged them (Snakemake
+# 9.27.1, 2026-12-24; the input lists shortened): the wildcards line follows jobid.
+BATCH_LOG = """\
+Execute 1 jobs...
+[Thu Dec 24 20:18:43 2026]
+localrule control_batch:
+    input: models/surrogate.pt, results/battery/p42a_fit.json
+    output: results/control/batches/robustness_1.parquet, results/control/batches/robustness_1.json
+    log: logs/control/batch_robustness_1.log
+    jobid: 27
+    benchmark: results/benchmarks/rules/control_batch_robustness_1.tsv
+    reason: Missing output files: results/control/batches/robustness_1.json
+    wildcards: study=robustness, job=1
+    resources: tmpdir=/tmp, runtime=90, mem_mb=2000, mem=2 GB, mem_mib=1908
+Shell command: None
+Select jobs to execute...
+[Thu Dec 24 20:18:49 2026]
+localrule paper_fig_framework:
+    input: workflow/ventreserve/paper/fig_framework.py
+    output: results/figures/framework.pdf
+    log: logs/paper/fig_framework.log
+    jobid: 44
+    benchmark: results/benchmarks/rules/paper_fig_framework.tsv
+    reason: Missing output files: results/figures/framework.pdf
+    resources: tmpdir=/tmp
+Shell command: None
+[Thu Dec 24 20:18:53 2026]
+Finished jobid: 44 (Rule: paper_fig_framework)
+[Thu Dec 24 20:20:40 2026]
+Finished jobid: 27 (Rule: control_batch)
+"""
+
+
+def test_job_spans_keep_each_jobs_own_wildcards(occupancy):
+    spans = {s["rule"]: s for s in occupancy.job_spans(BATCH_LOG)}
+    assert spans["control_batch"]["wildcards"] == "study=robustness, job=1"
+    assert spans["paper_fig_framework"]["wildcards"] == ""  # not the batch's, logged before it
+    assert (spans["control_batch"]["start_s"], spans["control_batch"]["end_s"]) == (0.0, 117.0)
