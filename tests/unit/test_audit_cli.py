@@ -87,7 +87,10 @@ def test_list_keys_by_glob_and_substring(workdir, capsys):
     assert cli.main(["audit", "--list", "*peak*"]) == 0
     assert capsys.readouterr().out.split()[0] == "demo.peak_c"
     assert cli.main(["audit", "--list", "count"]) == 0
-    assert "demo.count" in capsys.readouterr().out
+    # a count is shown without its recorded unit "1" (ledger.with_unit), a temperature with its unit
+    assert capsys.readouterr().out.split() == ["demo.count", "3", "[synthetic]"]
+    assert cli.main(["audit", "demo.count"]) == 0
+    assert capsys.readouterr().out.splitlines()[0] == "demo.count = 3"
     assert cli.main(["audit", "--list", "nothing*"]) == 1
 
 

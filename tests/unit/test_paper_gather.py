@@ -77,6 +77,11 @@ def test_gather_merges_reports_and_defines_every_macro(stage_files, tmp_path):
     assert f030["within"] == "no" and "outside tolerance" in f030["note"]
     nasa = next(r for r in reader if r["key"] == "nasa.samples_total")
     assert nasa["within"] == "not rebuilt" and "stage 'nasa' has not written it" in nasa["note"]
+    # the people's report writes a count without its unit "1" and a temperature with its unit; the CSV keeps both
+    md_rows = {line.split(" | ")[0].strip("| `"): line.split(" | ")
+               for line in md.splitlines() if line.startswith("| `")}
+    assert md_rows["gotion.n_cells"][3] == "3" and md_rows["mechanism.shared.f030.t_b_peak_c"][3].endswith(" degC")
+    assert next(r for r in reader if r["key"] == "gotion.n_cells")["unit"] == "1"
 
 
 def test_a_key_written_by_two_stages_is_an_error(tmp_path):
@@ -138,3 +143,9 @@ def test_manuscript_assembly(tmp_path):
         manuscript.assemble(template + r" \vrB", macros_tex, figures, {}, {"table4_ablation": str(table)}, out_dir)
     with pytest.raises(manuscript.ManuscriptError, match="nmcfit"):
         manuscript.assemble(r"\vrFigure[w]{nmcfit}", macros_tex, figures, {}, {}, out_dir)
+
+
+@pytest.mark.parametrize("unit, shown", [("degC", "40.18 degC"), ("%", "40.18 %"), ("1", "40.18"), ("", "40.18"),
+                                         (None, "40.18"), ("label", "40.18"), ("version", "40.18")])
+def test_with_unit_writes_every_unit_but_the_unit_one_and_kind_markers(unit, shown):
+    assert ledger.with_unit("40.18", unit) == shown

@@ -122,6 +122,18 @@ def combine_origins(*origins: str) -> str:
     return "model"
 
 
+# Units a value is written without in text meant for people (claims report, audit, the
+# manuscript's rebuild notes): "1" is the unit one of a count or ratio, which the SI does
+# not write after a number; "label" and "version" name what kind of text a value is. The
+# files meant for programs (ledger, claims_report.csv) keep the unit as recorded.
+UNITS_NOT_WRITTEN = frozenset({"1", "", "label", "version"})
+
+
+def with_unit(value_text: str, unit: str | None) -> str:
+    """``value_text`` followed by its unit, as a person reads it: ``40.18 degC``, ``2310``."""
+    return value_text if (unit or "") in UNITS_NOT_WRITTEN else f"{value_text} {unit}"
+
+
 @dataclass
 class NumberRecord:
     key: str

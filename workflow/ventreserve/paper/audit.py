@@ -174,7 +174,8 @@ def render_list(rows: list[dict]) -> str:
     if not rows:
         return "no ledger key matches"
     width = max(len(r["key"]) for r in rows)
-    return "\n".join(f"{r['key']:<{width}}  {_short(r['value'])} {r['unit']}  [{r['data_origin']}]" for r in rows)
+    return "\n".join(f"{r['key']:<{width}}  {ledger.with_unit(_short(r['value']), r['unit'])}  [{r['data_origin']}]"
+                     for r in rows)
 
 
 def _short(value, width: int = 40) -> str:
@@ -196,7 +197,7 @@ def render_explain(info: dict, full: bool = False) -> str:
     r = info["record"]
     cv = r.get("code_version") or {}
     params = r.get("params") or {}
-    lines = [f"{r['key']} = {r['value']!r} {r['unit']}",
+    lines = [f"{r['key']} = {ledger.with_unit(repr(r['value']), r['unit'])}",
              f"  stage {r['stage']}, rule {r['rule']}, data_origin {r['data_origin']}",
              f"  code version {cv.get('commit')} (dirty: {cv.get('dirty')})"]
     if full:

@@ -152,7 +152,8 @@ def _notes_tex(rows, dev: dict, st: dict) -> str:
     for r in rows:
         if r.get("kind") == claims_mod.KIND_NUMBER and r["key"] in dev:
             items.append(rf"\item[D{dev[r['key']]}] claims-report key \texttt{{{esc(r['key'])}}} ({esc(r['location'])}): "
-                         rf"published {esc(str(r['published']))} {esc(r['unit'])}, rebuilt {esc(str(r['rebuilt']))}, "
+                         rf"published {esc(ledger.with_unit(str(r['published']), r['unit']))}, "
+                         rf"rebuilt {esc(str(r['rebuilt']))}, "
                          rf"tolerance {esc(r['tolerance'])}.")
     for r in rows:
         if r.get("kind") == claims_mod.KIND_STATEMENT and r["key"] in st:
@@ -193,7 +194,7 @@ def numbers_tex(records: dict, claims, banner: str, counts: dict | None = None, 
             lines.append(f"% {key}: a convention of the prose, printed as published")
         elif rec is None:
             text = r"\vrNotRebuilt{" + macros.format_value(c.published, c.fmt) + "}"
-            lines.append(f"% {key}: not rebuilt (published {c.published} {c.unit})")
+            lines.append(f"% {key}: not rebuilt (published {ledger.with_unit(str(c.published), c.unit)})")
         else:
             fmt = c.fmt if c else macros.default_fmt(rec["value"], rec["unit"])
             scale, offset = (c.scale, c.offset) if c else (1.0, 0.0)
@@ -204,7 +205,8 @@ def numbers_tex(records: dict, claims, banner: str, counts: dict | None = None, 
                         rf"{esc(str(by_row[key]['rebuilt']))} (tolerance {esc(c.tolerance.describe())})")
                 text = r"\vrDeviation{" + text + "}{" + str(dev[key]) + "}{" + note + "}"
             shown = "" if (scale, offset) == (1.0, 0.0) else f" (printed x{scale:g} {offset:+g})"
-            lines.append(f"% {key} = {rec['value']!r} {rec['unit']}{shown}; {rec['data_origin']}; {rec['stage']}")
+            lines.append(f"% {key} = {ledger.with_unit(repr(rec['value']), rec['unit'])}{shown}; {rec['data_origin']}; "
+                         f"{rec['stage']}")
         lines.append(f"\\newcommand{{\\{name}}}{{{text}}}")
     by_key = {r["key"]: r for r in rows if r.get("kind") == claims_mod.KIND_STATEMENT}
     for s in claims.statements:
@@ -282,8 +284,8 @@ def report_md(rows, claims, synth: dict, stages: list) -> str:
             "|---|---|---|---|---|---|---|---|---|---|---|"]
     order = {claims_mod.WITHIN_NO: 0, claims_mod.NOT_REBUILT: 1, claims_mod.WITHIN_YES: 2}
     for r in sorted(nums, key=lambda r: order[r["within"]]):
-        cells = [f"`{r['key']}`", r["location"], r["quantity"], f"{r['published']} {r['unit']}", str(r["rebuilt"]),
-                 str(r["delta"]), r.get("band_95", ""), r["tolerance"], r["within"], r["data_origin"], r["note"]]
+        cells = [f"`{r['key']}`", r["location"], r["quantity"], ledger.with_unit(str(r["published"]), r["unit"]),
+                 str(r["rebuilt"]), str(r["delta"]), r.get("band_95", ""), r["tolerance"], r["within"], r["data_origin"], r["note"]]
         out.append("| " + " | ".join(str(c).replace("|", "/") for c in cells) + " |")
     out += ["", "## Tolerances", "", "| name | rule | reason |", "|---|---|---|"]
     for t in sorted({c.tolerance for c in claims.claims}, key=lambda t: t.name):
