@@ -11,7 +11,8 @@ at f = 0.30 / 0.43 / 0.80, with scipy least_squares. It prints the values; a per
 them (rounded, with the reason) into config/config.yaml. It is not part of `all`: the
 calibration is a modelling decision, recorded in config, not a result.
 
-Run (deterministic: scipy's trust-region fit from the config's own values):
+Run (scipy's trust-region fit from the config's own values; the same end point on one machine,
+not across machines, whose last-bit differences send the fit along another path: docs/plant.md):
     ./run.sh snakemake --version >/dev/null   # the environment, once
     .venv/bin/python scripts/calibrate_mechanism.py            # fit, print values and numbers
     .venv/bin/python scripts/calibrate_mechanism.py --json results/calibration/mechanism_fit.json

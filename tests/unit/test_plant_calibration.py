@@ -1,5 +1,6 @@
 """scripts/calibrate_mechanism.py: the calibrated config reproduces the Section 5.1 numbers
-(--check), a config that does not is caught, and the documented fit reproduces the config."""
+(--check), a config that does not is caught, the documented fit calibrates the plant to the paper
+on any machine, and the config's values are a fixed point of the fit."""
 
 from __future__ import annotations
 
@@ -45,13 +46,26 @@ def test_check_catches_a_config_that_misses_the_paper(calib, repo_root, tmp_path
     assert {"t_b_peak_c f=0.30", "t_b_peak_c f=0.43", "t_b_peak_c f=0.80"} <= missed
 
 
-def test_documented_fit_reproduces_the_config_values(calib, base_config, published_cell):
+def test_documented_fit_calibrates_the_plant_to_the_paper(calib, base_config, published_cell):
+    # The fit from the documented start reaches every Section 5.1 number within its tolerance.
+    # Where it ends depends on the CPU's floating-point details (docs/plant.md, "Calibration"):
+    # the config's values are where it ended on the machine that made them, so they are not
+    # compared here; that they are a calibration is the next test and the --check test above.
     values, numbers, _ = calib.fit(base_config, published_cell, DOCUMENTED_START)
-    node = lambda key: (lambda parts: base_config[parts[0]][parts[1]][parts[2]] if len(parts) == 3  # noqa: E731
-                        else base_config[parts[0]][parts[1]])(key.split("."))
-    # config holds the fit rounded: 2 decimals (areas, temperatures), 1 W/K, and the event on the 5 s grid
-    for key, fitted in values.items():
-        tol = {"stress_case.event_start_s": 2.5, "stress_case.event_duration_s": 2.5,
-               "plant.cabin.h_trim_air_w_per_k": 0.5}.get(key, 0.07)
-        assert node(key) == pytest.approx(fitted, abs=tol), key
     assert numbers["t_b_peak_c"] == pytest.approx([39.96, 40.02, 40.18], abs=0.10)
+    fitted = calib.with_values(base_config, list(values.values()))
+    missed = [r["quantity"] for r in calib.check(fitted, published_cell) if not r["ok"]]
+    assert not missed
+
+
+def test_config_values_are_a_fixed_point_of_the_fit(calib, base_config, published_cell):
+    # Started from the config's own (rounded) values, the fit stays there: they are a local
+    # solution of the calibration, not values that a fit would move away from.
+    values, _, res = calib.fit(base_config, published_cell)
+    for key, fitted in values.items():
+        group, *path = key.split(".")
+        node = base_config[group]
+        for k in path:
+            node = node[k]
+        assert fitted == pytest.approx(node, rel=1e-6), key
+    assert res.status > 0
