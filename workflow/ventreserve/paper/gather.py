@@ -285,7 +285,8 @@ def report_md(rows, claims, synth: dict, stages: list) -> str:
     order = {claims_mod.WITHIN_NO: 0, claims_mod.NOT_REBUILT: 1, claims_mod.WITHIN_YES: 2}
     for r in sorted(nums, key=lambda r: order[r["within"]]):
         cells = [f"`{r['key']}`", r["location"], r["quantity"], ledger.with_unit(str(r["published"]), r["unit"]),
-                 str(r["rebuilt"]), str(r["delta"]), r.get("band_95", ""), r["tolerance"], r["within"], r["data_origin"], r["note"]]
+                 str(r["rebuilt"]), str(r["delta"]), r.get("band_95", ""), r["tolerance"], r["within"],
+                 r["data_origin"], r["note"]]
         out.append("| " + " | ".join(str(c).replace("|", "/") for c in cells) + " |")
     out += ["", "## Tolerances", "", "| name | rule | reason |", "|---|---|---|"]
     for t in sorted({c.tolerance for c in claims.claims}, key=lambda t: t.name):
