@@ -17,6 +17,8 @@ not across machines, whose last-bit differences send the fit along another path:
     .venv/bin/python scripts/calibrate_mechanism.py            # fit, print values and numbers
     .venv/bin/python scripts/calibrate_mechanism.py --json results/calibration/mechanism_fit.json
     .venv/bin/python scripts/calibrate_mechanism.py --check    # config as it is vs the paper
+    .venv/bin/python scripts/calibrate_mechanism.py --starts 8 --json results/calibration/multistart.json
+                                         # 8 seeded starts in the bounds: how many calibrations meet the paper
 The fit stops where it starts once the event timing sits on the 5 s step grid (the objective
 is flat in it there); the values in config were fitted from the earlier calibration, and
 docs/plant.md gives that command (--start NAME=VALUE for each value) so it can be rerun.
@@ -35,6 +37,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 from scipy.optimize import least_squares
+from scipy.stats import qmc
 
 from ventreserve import ledger
 from ventreserve.config_io import load_config
@@ -148,6 +151,30 @@ def fit(cfg: dict, cell: dict, start: dict | None = None):
     return values, numbers, res
 
 
+def starts(n: int, seed: int) -> list[dict]:
+    """``n`` Latin-hypercube starts inside the plausibility bounds (scipy.stats.qmc, seeded),
+    keyed like ``--start``."""
+    x = qmc.scale(qmc.LatinHypercube(d=len(FREE), seed=seed).random(n), [f[2] for f in FREE], [f[3] for f in FREE])
+    return [{f"{'.'.join(w)}.{name}": float(v) for (name, w, _, _), v in zip(FREE, row)} for row in x]
+
+
+def multi_start(cfg: dict, cell: dict, n: int, seed: int, log=print) -> list[dict]:
+    """The fit from each of :func:`starts`: where it ends, its cost, and whether the end point
+    meets every Section 5.1 tolerance (:func:`check`). Shows how well the nine published numbers
+    pin the eight free values (docs/plant.md, "Calibration")."""
+    rows = []
+    for i, start in enumerate(starts(n, seed)):
+        values, numbers, _ = fit(cfg, cell, start)
+        checked = check(with_values(cfg, list(values.values())), cell)
+        rows.append({"start_index": i, "start": start, "values": values, "cost": numbers["cost"],
+                     "t_b_peak_c": numbers["t_b_peak_c"], "at_bound": numbers["at_bound"],
+                     "meets_paper": all(r["ok"] for r in checked),
+                     "missed": [r["quantity"] for r in checked if not r["ok"]]})
+        log(f"start {i + 1}/{n}: cost {numbers['cost']:.3g}, "
+            f"{'meets every tolerance' if rows[-1]['meets_paper'] else 'misses ' + ', '.join(rows[-1]['missed'])}")
+    return rows
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--config", default=str(ROOT / "config" / "config.yaml"))
@@ -157,10 +184,30 @@ def main(argv=None) -> int:
     ap.add_argument("--json", help="also write the result to this JSON file (atomically)")
     ap.add_argument("--start", action="append", default=[], metavar="NAME=VALUE",
                     help="start the fit here instead of at the config's value (repeatable)")
+    ap.add_argument("--starts", type=int, metavar="N",
+                    help="fit from N Latin-hypercube starts inside the bounds and report every end point")
+    ap.add_argument("--starts-seed", type=int, default=0, help="seed of the --starts sample (default 0)")
     args = ap.parse_args(argv)
+    if args.starts is not None and (args.check or args.start or args.starts < 1):
+        ap.error("--starts N takes N >= 1 and goes without --check and --start")
     cfg = load_config(args.config)
     cell = read_cell_params(args.cell)
-    if args.check:
+    if args.starts is not None:
+        rows = multi_start(cfg, cell, args.starts, args.starts_seed)
+        names = list(rows[0]["values"])
+        print("start  cost    meets  " + "  ".join(n.rsplit(".", 1)[1] for n in names))
+        for r in rows:
+            print(f"{r['start_index']:5d}  {r['cost']:6.3g}  {'yes' if r['meets_paper'] else 'no ':5s}  "
+                  + "  ".join(f"{r['values'][n]:.4g}" for n in names))
+        ok = [r for r in rows if r["meets_paper"]]
+        print(f"{len(ok)} of {len(rows)} end points meet every Section 5.1 tolerance")
+        for n in names:
+            v = [r["values"][n] for r in ok]
+            if v:
+                print(f"  {n}: {min(v):.4g} .. {max(v):.4g} over those")
+        result = {"mode": "multi_start", "config": args.config, "cell": args.cell, "n_starts": args.starts,
+                  "starts_seed": args.starts_seed, "rows": rows, "n_meet_paper": len(ok), "all_ok": True}
+    elif args.check:
         rows = check(cfg, cell)
         for r in rows:
             rebuilt = f"{r['rebuilt']:.4g}" if isinstance(r["rebuilt"], float) else r["rebuilt"]

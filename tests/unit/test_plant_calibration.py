@@ -69,3 +69,31 @@ def test_config_values_are_a_fixed_point_of_the_fit(calib, base_config, publishe
             node = node[k]
         assert fitted == pytest.approx(node, rel=1e-6), key
     assert res.status > 0
+
+
+def test_starts_fill_the_bounds_one_per_stratum_and_repeat_with_their_seed(calib):
+    rows = calib.starts(5, seed=3)
+    assert rows == calib.starts(5, seed=3) and rows != calib.starts(5, seed=4)
+    for name, where, lo, hi in calib.FREE:
+        v = sorted(r[f"{'.'.join(where)}.{name}"] for r in rows)
+        # a Latin hypercube: one start in each fifth of every value's range
+        assert [int((x - lo) / (hi - lo) * 5) for x in v] == [0, 1, 2, 3, 4], name
+
+
+def test_multi_start_reports_each_end_point_with_its_check(calib, base_config, published_cell, tmp_path, capsys):
+    out = tmp_path / "multi.json"
+    assert calib.main(["--starts", "1", "--starts-seed", "2", "--json", str(out)]) == 0
+    result = json.loads(out.read_text())
+    (row,) = result["rows"]
+    assert result["mode"] == "multi_start" and row["start"] == calib.starts(1, seed=2)[0]
+    # the reported verdict is the check of the reported end point
+    checked = calib.check(calib.with_values(base_config, list(row["values"].values())), published_cell)
+    assert row["meets_paper"] == all(r["ok"] for r in checked)
+    assert row["missed"] == [r["quantity"] for r in checked if not r["ok"]]
+    assert result["n_meet_paper"] == int(row["meets_paper"])
+    assert "end points meet every Section 5.1 tolerance" in capsys.readouterr().out
+    for argv in (["--starts", "0"], ["--starts", "2", "--check"],
+                 ["--starts", "2", "--start", "stress_case.t_b0_c=30"]):
+        with pytest.raises(SystemExit) as err:
+            calib.main(argv)
+        assert err.value.code == 2
