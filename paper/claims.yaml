@@ -1056,8 +1056,9 @@ statements:
     means: each single-barrier ablation fails the battery gate or the comfort gate
     note: >-
       what decides it in this rebuild is battery-CBF-only's comfort: at the calibrated comfort price w_T the
-      planner holds comfort itself and the comfort barrier hardly binds, so that row passes comfort; no
-      calibration tried gives the whole Table 4 pattern reliably (docs/control.md, Calibration;
+      planner holds comfort itself and the comfort barrier hardly binds, so that row passes comfort, with each of
+      ten surrogates trained with other seeds too (docs/control_studies/surrogate_seeds*.csv); no calibration
+      tried gives the whole Table 4 pattern reliably (docs/control.md, Calibration;
       docs/control_studies/pattern_map*.csv)
   - key: statement.control.comfort_only_overheats_pack
     section: "5.2 Both safety barriers are necessary to resolve the conflict"
@@ -1065,6 +1066,10 @@ statements:
     predicate: >-
       control.comfort_cbf_only.t_op_rmse_c <= paper.comfort_rmse_gate_c
       and control.comfort_cbf_only.t_b_max_c >= control.limits.battery_gate_c
+    note: >-
+      holds in every controller seed with the workflow's trained surrogate, by tens of mK; with ten surrogates
+      trained with other seeds it holds in 94 of 100 surrogate x controller seeds (docs/control.md, Surrogate
+      training seed; docs/control_studies/surrogate_seeds*.csv)
   - key: statement.control.battery_only_loses_comfort
     section: "5.2 Both safety barriers are necessary to resolve the conflict"
     quote: "Removing the comfort barrier (battery-CBF only) protects the pack but degrades comfort to ... RMSE."
