@@ -35,7 +35,6 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import yaml
 from scipy.optimize import least_squares
 from scipy.stats import qmc
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import pandas as pd
 import pytest
+import yaml
 
 from ventreserve.config_io import load_config
 from ventreserve.control import surrogate_seeds as ss
@@ -98,8 +99,6 @@ def test_command_line_refuses_bad_arguments(capsys, tmp_path, repo_root):
     config = load_config(repo_root / "config" / "config.yaml")
     config["plant"]["battery"]["cell_params_file"] = str(tmp_path / "missing_fit.json")
     missing = tmp_path / "config.yaml"
-    import yaml
-
     missing.write_text(yaml.safe_dump(config))
     base = ["--models", str(tmp_path / "m"), "--out", str(tmp_path / "x.csv")]
     for argv, message in ((["--seeds", "7", "7", *base], "given twice"),

@@ -1,6 +1,7 @@
 """scripts/calibrate_mechanism.py: the calibrated config reproduces the Section 5.1 numbers
 (--check), a config that does not is caught, the documented fit calibrates the plant to the paper
-on any machine, and the config's values are a fixed point of the fit."""
+on any machine, the config's values are a fixed point of the fit, and --starts reports each
+seeded start's end point with its check."""
 
 from __future__ import annotations
 
