@@ -31,11 +31,12 @@ def test_each_surrogate_and_its_runs_are_the_workflows(tmp_path, repo_root):
     c["batch"]["n_seeds"] = 2
     c["drive"] = {**c["drive"], "drive_duration_s": 300.0, "event_start_s": 60.0, "event_duration_s": 120.0}
     c["robustness"]["cases"] = dict(list(c["robustness"]["cases"].items())[:2])
+    c["wb_sweep"].update(battery_per_k2h=[0.0, 0.3], n_seeds=2)
     config_path = tmp_path / "config.yaml"
     config_path.write_text(yaml.safe_dump(cfg, sort_keys=False))
 
     out = tmp_path / "ss.csv"
-    argv = ["--config", str(config_path), "--seeds", "5", "6", "--studies", "ablation", "robustness",
+    argv = ["--config", str(config_path), "--seeds", "5", "6", "--studies", "ablation", "robustness", "wb_sweep",
             "--processes", "2", "--models", str(tmp_path / "models"), "--out", str(out),
             "--figure", str(tmp_path / "ss.pdf")]
     assert ss.main(argv) == 0
@@ -43,7 +44,8 @@ def test_each_surrogate_and_its_runs_are_the_workflows(tmp_path, repo_root):
     runs = pd.read_csv(tmp_path / "ss_runs.csv")
     table4 = pd.read_csv(tmp_path / "ss_table4.csv")
     assert list(summary.surrogate_seed) == [5, 6] and (tmp_path / "ss.png").is_file()
-    assert len(table4) == 2 * 7 and len(runs) == 2 * (7 + 2) * 2
+    wb = pd.read_csv(tmp_path / "ss_wb_sweep.csv")
+    assert len(table4) == 2 * 7 and len(runs) == 2 * (7 + 2 + 2 * 2) * 2 and len(wb) == 2 * 2 * 2
     assert set(summary.data_origin) == {"published"}  # the paper's cell, not a sample's fit
     assert list(summary.robustness_n_cases) == [2, 2]
     provenance = json.loads((tmp_path / "ss.csv.provenance.json").read_text())
@@ -63,7 +65,7 @@ def test_each_surrogate_and_its_runs_are_the_workflows(tmp_path, repo_root):
         assert mine.keys() == theirs.keys() and all(torch.equal(mine[k], theirs[k]) for k in mine)
 
         direct = []
-        for study in ("ablation", "robustness"):
+        for study in ("ablation", "robustness", "wb_sweep"):
             direct += [res for _, res in execute_runs(params, str(model), ss.study_run_list(params, [study]))]
         direct = pd.DataFrame(direct).set_index(["study", "name", "seed"]).sort_index()[METRICS]
         got = runs[runs.surrogate_seed == seed].set_index(["study", "name", "seed"]).sort_index()[METRICS]

@@ -111,3 +111,20 @@ def test_command_line_refuses_bad_arguments(capsys, tmp_path, repo_root):
             ss.main(argv)
         assert err.value.code == 2 and message in capsys.readouterr().err
     assert not (tmp_path / "m").exists()  # nothing written before the arguments are good
+
+
+def test_wb_sweep_rows_are_seed_means_per_surrogate_policy_and_price():
+    rows = [{"surrogate_seed": s, "study": "wb_sweep", "name": f"{p}@{wb:g}", "policy": p, "seed": sd,
+             "battery_per_k2h": wb, "t_b_max_c": 40.1 - wb + 0.01 * sd + (0.05 if s == 8 else 0.0),
+             "co2_peak_ppm": 900.0, "t_op_rmse_c": 0.7, "drive_energy_kwh": 0.4 + wb, "battery_ok": wb > 0.2,
+             "health_ok": True, "comfort_ok": True, "feasible": wb > 0.2, "data_origin": "synthetic"}
+            for s in (7, 8) for p in ("proposed", "comfort_cbf_only") for wb in (0.3, 0.0) for sd in (1, 2, 3)]
+    # an ablation run of the same surrogate is not part of the sweep's rows
+    rows.append({**rows[0], "study": "ablation", "name": "proposed", "battery_per_k2h": None, "t_b_max_c": 99.0})
+    table = ss.wb_sweep_rows(pd.DataFrame(rows))
+    assert len(table) == 2 * 2 * 2 and "name" not in table.columns
+    assert list(table.battery_per_k2h[:2]) == [0.0, 0.3]  # sorted by price within a policy
+    row = table[(table.surrogate_seed == 8) & (table.policy == "comfort_cbf_only") & (table.battery_per_k2h == 0.0)]
+    assert row.t_b_max_c.item() == pytest.approx(40.17) and row.battery_ok_n_seeds.item() == 0
+    assert row.t_b_max_c_seed_max.item() == pytest.approx(40.18) and row.n_seeds.item() == 3
+    assert table[table.battery_per_k2h == 0.3].battery_ok.all() and set(table.data_origin) == {"synthetic"}

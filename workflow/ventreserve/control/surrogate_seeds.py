@@ -6,17 +6,18 @@ surrogate is itself a stochastic result, and the values calibrated on the propos
 (w_T, w_B, the barrier rates, T_op,lim; docs/control.md) were calibrated with that one
 surrogate. This study trains the surrogate again with other seeds (the workflow's own
 training, ``stage.train_stage``, with the same config and cell file) and runs the Table 4
-ablation, and optionally the 21 robustness cases, with each, over the config's controller
-seeds. Run it in a built checkout (it reads the cell fit the config names):
+ablation, and optionally the 21 robustness cases and the w_B sweep, with each, over the
+config's controller seeds. Run it in a built checkout (it reads the cell fit the config names):
 
     python -m ventreserve.control.surrogate_seeds --seeds 7 8 9 10 11 12 13 14 15 16 \\
-        --studies ablation robustness --processes 2 --models results/control/surrogate_seeds \\
+        --studies ablation robustness wb_sweep --processes 2 --models results/control/surrogate_seeds \\
         --out docs/control_studies/surrogate_seeds.csv --figure docs/control_studies/surrogate_seeds.pdf
 
 It writes, beside ``--out`` (one row per surrogate seed: training error, Table 4 pattern
 seeds, the proposed row, robustness statistics), ``<stem>_table4.csv`` (one row per surrogate
 seed and policy: seed means and spread, gates per seed, seeds whose gates are the paper's) and
-``<stem>_runs.csv`` (every run). It measures; the config is not changed.
+``<stem>_wb_sweep.csv`` (one row per surrogate seed, policy and w_B) and ``<stem>_runs.csv``
+(every run). It measures; the config is not changed.
 """
 
 from __future__ import annotations
@@ -41,8 +42,8 @@ from .stage import (GATES, METRICS, TABLE4_PATTERN, execute_runs, per_seed_patte
 from .studies import POLICIES, study_runs
 
 MODULE = "ventreserve.control.surrogate_seeds"
-STUDIES = ("ablation", "robustness")
-RUN_COLUMNS = ("study", "name", "policy", "seed", *METRICS, *GATES, "data_origin")
+STUDIES = ("ablation", "robustness", "wb_sweep")
+RUN_COLUMNS = ("study", "name", "policy", "seed", "battery_per_k2h", *METRICS, *GATES, "data_origin")
 
 
 def model_paths(models_dir, seed: int) -> tuple[Path, Path]:
@@ -85,7 +86,7 @@ def _train_and_run(job):
                                  logging.getLogger(__name__))
         logging.info("surrogate seed %d: trained in %.1f s, %d runs in %.1f s", seed, train_s, len(runs),
                      time.perf_counter() - t0)
-        out.append((seed, str(metrics), [{"surrogate_seed": int(seed), **{k: res[k] for k in RUN_COLUMNS}}
+        out.append((seed, str(metrics), [{"surrogate_seed": int(seed), **{k: res.get(k) for k in RUN_COLUMNS}}
                                          for _, res in done]))
     return out
 
@@ -123,6 +124,19 @@ def table4_rows(runs: pd.DataFrame) -> pd.DataFrame:
     table = table.sort_values(["surrogate_seed", "policy"], key=lambda s: s.map(order) if s.name == "policy" else s)
     cols = ["surrogate_seed", "policy", *METRICS, *GATES, "paper_gates_n_seeds"]
     return table[cols + [c for c in table.columns if c not in cols]].reset_index(drop=True)
+
+
+def wb_sweep_rows(runs: pd.DataFrame) -> pd.DataFrame:
+    """One row per surrogate seed, policy and reserve price w_B of the w_B sweep: seed means,
+    spread and gate counts (:func:`.stage.seed_means`)."""
+    wb = runs[runs.study == "wb_sweep"]
+    frames = [seed_means(g, "name").merge(g.groupby("name", sort=False)[["policy", "battery_per_k2h"]].first()
+                                          .reset_index(), on="name")
+              .assign(surrogate_seed=int(seed), data_origin=ledger.combine_origins(*sorted(set(g.data_origin))))
+              for seed, g in wb.groupby("surrogate_seed", sort=False)]
+    table = pd.concat(frames, ignore_index=True).sort_values(["surrogate_seed", "policy", "battery_per_k2h"])
+    cols = ["surrogate_seed", "policy", "battery_per_k2h", *METRICS, *GATES]
+    return table[cols + [c for c in table.columns if c not in cols + ["name"]]].reset_index(drop=True)
 
 
 def surrogate_rows(runs: pd.DataFrame, table4: pd.DataFrame, metrics: dict, robustness: dict | None,
@@ -217,7 +231,8 @@ def main(argv=None):
     ap.add_argument("--studies", nargs="+", choices=STUDIES, default=["ablation"])
     ap.add_argument("--processes", type=int, default=1, help="worker processes (one core each)")
     ap.add_argument("--models", required=True, help="folder for the trained surrogates (surrogate_seed<N>.pt|json)")
-    ap.add_argument("--out", required=True, help="one row per surrogate seed (CSV); <stem>_table4.csv, <stem>_runs.csv")
+    ap.add_argument("--out", required=True,
+                    help="one row per surrogate seed (CSV); <stem>_table4.csv, <stem>_wb_sweep.csv, <stem>_runs.csv")
     ap.add_argument("--figure", help="figure PDF (the PNG is written next to it); needs the ablation study")
     a = ap.parse_args(argv)
     if len(set(a.seeds)) != len(a.seeds):
@@ -249,6 +264,9 @@ def main(argv=None):
     if len(t4):
         write_study_table(out.with_name(out.stem + "_table4.csv"), t4, MODULE, argv, a.config, str(model_files[0]),
                           params, model_files[1:])
+    if "wb_sweep" in a.studies:
+        write_study_table(out.with_name(out.stem + "_wb_sweep.csv"), wb_sweep_rows(table), MODULE, argv, a.config,
+                          str(model_files[0]), params, model_files[1:])
     summary = surrogate_rows(table, t4, metrics, params["control"]["robustness"], int(params["seeds"]["robustness"]))
     write_study_table(out, summary, MODULE, argv, a.config, str(model_files[0]), params, model_files[1:])
     print(summary.drop(columns="data_origin").round(3).T.to_string())
