@@ -1219,3 +1219,7 @@ statements:
       proposed controller saves 20 +/- 2 % against fixed maximum compressor AND the
       comfort-CBF-only ablation exceeds the battery gate; the sweep is drawn in
       results/figures/wb_sweep.pdf (issue 10 item 7)
+    note: >-
+      the same with each of ten surrogates trained with other seeds: at w_B 0.3, the one grid price with a
+      saving of 18-22 % (21.2-21.9 %), comfort-CBF-only peaks at 39.26-39.28 C, below the gate
+      (docs/control_studies/surrogate_seeds_wb_sweep.csv; docs/control.md, Surrogate training seed)
