@@ -47,6 +47,13 @@ def test_study_table_carries_its_provenance_and_data_origin(tmp_path):
     assert prov["command"] == ["python", "-m", "ventreserve.control.cem_budget", "8x1"]
     assert prov["inputs"] == {str(f): ledger.sha256_file(f) for f in (cfg, model, cell)}
     assert prov["data_origin"] == "synthetic"
+    assert prov["code_version"] == ledger.code_version()  # taken at the write when none is given
+    # a study writing several tables records the version it took before its first write (a
+    # rewritten tracked table would otherwise mark the tree dirty for the tables after it)
+    taken = {"commit": "0" * 40, "dirty": False}
+    write_study_table(out, table, "ventreserve.control.cem_budget", ["8x1"], str(cfg), str(model),
+                      {"plant": {"battery": {"cell_params_file": str(cell)}}}, code_version=taken)
+    assert json.loads((tmp_path / "studies" / "t.csv.provenance.json").read_text())["code_version"] == taken
 
 
 def test_setting_reads_a_numeric_override_of_a_control_section():

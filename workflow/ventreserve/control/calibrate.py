@@ -44,14 +44,17 @@ def score(row) -> float:
 
 
 def write_study_table(out, table: pd.DataFrame, module: str, argv, config_path: str, model_path: str,
-                      params: dict, extra_inputs=()) -> None:
+                      params: dict, extra_inputs=(), code_version: dict | None = None) -> None:
     """Write a command-line study's table and, beside it, ``<out>.provenance.json``: the command
     (``argv`` None: this process's), the sha256 of its inputs (config, controller model, cell
     parameters, then ``extra_inputs``), the code version and the data origin of the table's
-    ``data_origin`` column (synthetic when the cell fit came from a sample)."""
+    ``data_origin`` column (synthetic when the cell fit came from a sample). A study that writes
+    several tables passes ``code_version`` taken once before its first write: rewriting a table
+    tracked in git marks the tree dirty for the tables after it."""
     argv = sys.argv[1:] if argv is None else list(argv)
     out = Path(out)
-    version = ledger.code_version()  # before the write: a table tracked in git would mark the tree dirty
+    # before the write: a table tracked in git would mark the tree dirty
+    version = ledger.code_version() if code_version is None else code_version
     ledger.write_table_csv(out, table)
     inputs = [config_path, model_path, params["plant"]["battery"]["cell_params_file"], *map(str, extra_inputs)]
     ledger.write_json(out.with_name(out.name + ".provenance.json"), {

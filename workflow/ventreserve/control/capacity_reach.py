@@ -26,6 +26,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from .. import ledger
 from .calibrate import command_line_params, run_study, write_study_table
 from .stage import compressor_table
 from .studies import study_runs
@@ -138,13 +139,15 @@ def main(argv=None):
         ap.error(str(err))
     logging.info("%d capacity scales x %d runs = %d closed-loop runs on %d process(es)", len(a.scales),
                  len(runs) // len(a.scales), len(runs), a.processes)
+    version = ledger.code_version()  # the code that runs, before any table (some may be tracked) is rewritten
     t0 = time.perf_counter()
     table = run_all(a.config, a.model, runs, a.processes)
     logging.info("all runs in %.1f s", time.perf_counter() - t0)
     out = Path(a.out)
-    write_study_table(out.with_name(out.stem + "_runs.csv"), table, MODULE, argv, a.config, a.model, params)
+    write_study_table(out.with_name(out.stem + "_runs.csv"), table, MODULE, argv, a.config, a.model, params,
+                      code_version=version)
     summary = summarise(table)
-    write_study_table(out, summary, MODULE, argv, a.config, a.model, params)
+    write_study_table(out, summary, MODULE, argv, a.config, a.model, params, code_version=version)
     print(summary.drop(columns="data_origin").round(3).to_string(index=False))
     if a.figure:
         from ..paper import style

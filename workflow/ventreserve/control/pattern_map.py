@@ -237,6 +237,7 @@ def main(argv=None):
         params["seeds"]["controller"] = a.first_seed
     if a.n_seeds is not None:
         params["control"]["batch"]["n_seeds"] = a.n_seeds
+    version = ledger.code_version()  # the code that runs, before any table (some may be tracked) is rewritten
     if a.from_runs is None:
         runs = grid_runs(params, a.w_t, a.w_b, a.t_op_lim, a.gamma_b, a.gamma_o)
         n_points = len({tuple(r[k] for k in GRID + DECAY_AXES) for r in runs})
@@ -246,7 +247,7 @@ def main(argv=None):
         table = run_grid(a.config, a.model, runs, a.processes)
         logging.info("all runs in %.1f s", time.perf_counter() - t0)
         write_study_table(out.with_name(out.stem + "_runs.csv"), table, "ventreserve.control.pattern_map", argv,
-                          a.config, a.model, params)
+                          a.config, a.model, params, code_version=version)
         extra = ()
     else:
         table, extra = pd.concat([pd.read_csv(p) for p in a.from_runs], ignore_index=True), tuple(a.from_runs)
@@ -256,7 +257,8 @@ def main(argv=None):
     except ValueError as err:
         print(f"error: {err}", file=sys.stderr)
         return 1
-    write_study_table(out, summary, "ventreserve.control.pattern_map", argv, a.config, a.model, params, extra)
+    write_study_table(out, summary, "ventreserve.control.pattern_map", argv, a.config, a.model, params, extra,
+                      version)
     shown = [k for k in GRID + DECAY_AXES if k in summary.columns] + [
         "proposed_t_b_max_c", "proposed_t_op_rmse_c", "proposed_drive_energy_kwh", "score", "ties_best",
         "pattern_n_seeds"]

@@ -250,6 +250,7 @@ def main(argv=None):
                  f"{cell}) or run from the checkout that has it")
     logging.getLogger("fontTools").setLevel(logging.WARNING)
     runs = study_run_list(params, a.studies)
+    version = ledger.code_version()  # the code that runs, before any table (some may be tracked) is rewritten
     Path(a.models).mkdir(parents=True, exist_ok=True)
     logging.info("%d surrogate seeds x %d runs = %d closed-loop runs on %d process(es)", len(a.seeds), len(runs),
                  len(a.seeds) * len(runs), a.processes)
@@ -259,16 +260,16 @@ def main(argv=None):
     out = Path(a.out)
     model_files = [model_paths(a.models, s)[0] for s in a.seeds]
     write_study_table(out.with_name(out.stem + "_runs.csv"), table, MODULE, argv, a.config, str(model_files[0]),
-                      params, model_files[1:])
+                      params, model_files[1:], version)
     t4 = table4_rows(table) if "ablation" in a.studies else pd.DataFrame()
     if len(t4):
         write_study_table(out.with_name(out.stem + "_table4.csv"), t4, MODULE, argv, a.config, str(model_files[0]),
-                          params, model_files[1:])
+                          params, model_files[1:], version)
     if "wb_sweep" in a.studies:
         write_study_table(out.with_name(out.stem + "_wb_sweep.csv"), wb_sweep_rows(table), MODULE, argv, a.config,
-                          str(model_files[0]), params, model_files[1:])
+                          str(model_files[0]), params, model_files[1:], version)
     summary = surrogate_rows(table, t4, metrics, params["control"]["robustness"], int(params["seeds"]["robustness"]))
-    write_study_table(out, summary, MODULE, argv, a.config, str(model_files[0]), params, model_files[1:])
+    write_study_table(out, summary, MODULE, argv, a.config, str(model_files[0]), params, model_files[1:], version)
     print(summary.drop(columns="data_origin").round(3).T.to_string())
     if a.figure:
         from ..paper import style
