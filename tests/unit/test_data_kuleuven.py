@@ -173,3 +173,17 @@ def test_merge_with_weather_of_the_same_field(sample_table):
     n_gone = int((table.grid_point == gone).sum())
     assert partial["unresolved_rows"] == n_gone
     assert partial["coverage"]["T2M"] == pytest.approx(1 - n_gone / len(table))
+
+
+def test_download_failures_say_grid_points_left_without_real_weather_and_why():
+    # auto mode stops at the first unreachable request, so the count is of grid points without
+    # downloaded weather, and the note says so with the weather manifest's reason
+    from ventreserve.data.stages import _download_failures_note
+
+    manifest = {"note": "fell back to the embedded synthetic sample because: https://power.example: source not "
+                        "reachable (ConnectionError: " + "x" * 300 + ")"}
+    note = _download_failures_note(7, 7, manifest)
+    assert note.startswith("7 of 7 grid points got no downloaded weather and took the embedded sample's: "
+                           "https://power.example: source not reachable")
+    assert note.endswith("...") and len(note) < 300
+    assert _download_failures_note(0, 39, {"note": "real"}) == ""

@@ -218,6 +218,18 @@ def run_fetch_kuleuven_weather(params, input, output, log_path):
         fetch.write_record(record, output.record)
 
 
+def _download_failures_note(failures: int, grid_points: int, wx_manifest: dict) -> str:
+    """What a failure count means: the grid points whose weather was not downloaded. In ``auto``
+    mode the first unreachable request ends the attempt (fetch.fetch_power_points), so the count
+    is of grid points left without real weather, not of requests sent; the reason is the weather
+    manifest's."""
+    if not failures:
+        return ""
+    why = str(wx_manifest.get("note", "")).removeprefix("fell back to the embedded synthetic sample because: ")
+    return (f"{failures} of {grid_points} grid points got no downloaded weather and took the embedded sample's: "
+            f"{why[:160]}{'...' if len(why) > 160 else ''}")
+
+
 def run_merge_kuleuven(params, input, output, log_path):
     with stage_logger("merge_kuleuven", log_path) as log:
         cfg = params["data"]["kuleuven"]
@@ -254,7 +266,8 @@ def run_merge_kuleuven(params, input, output, log_path):
             ("kuleuven.sessions", stats["sessions"], "sessions"),
             ("kuleuven.modes", stats["modes"], "modes"),
             ("kuleuven.grid_points", stats["grid_points"], "points"),
-            ("kuleuven.download_failures", stats["download_failures"], "requests"),
+            ("kuleuven.download_failures", stats["download_failures"], "requests", _download_failures_note(
+                stats["download_failures"], stats["grid_points"], wx_manifest)),
             ("kuleuven.coverage_min", stats["coverage_min"], "fraction",
              "minimum over " + ", ".join(kul.WEATHER_VARIABLES)),
             ("kuleuven.unresolved_rows", stats["unresolved_rows"], "rows"),
