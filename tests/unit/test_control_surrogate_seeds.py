@@ -93,6 +93,28 @@ def test_figure_is_readable_and_marked_synthetic():
     texts = [t["text"] for t in style.drawn_texts(fig)]
     assert any("SYNTHETIC" in t for t in texts) and "7*" in texts
     assert "comfort_cbf_only" in texts and any(t.startswith("hollow: gates not") for t in texts)
+    # the gates are named in the legend, where no seed bar crosses their label
+    assert "gates: (a) battery 40 °C, (b) comfort 1.5 °C" in texts
+    assert [line.get_ydata()[0] for ax in fig.axes for line in ax.get_lines() if line.get_linestyle() == "--"] == \
+        [40.0, 1.5]
+
+
+def test_figure_is_redrawn_from_the_studys_table4_without_a_run(tmp_path, capsys):
+    table = tmp_path / "s_table4.csv"
+    ss.table4_rows(_runs({})).to_csv(table, index=False)
+    pdf = tmp_path / "s.pdf"
+    assert ss.main(["--redraw-from", str(table), "--figure", str(pdf)]) == 0
+    assert pdf.stat().st_size > 0 and pdf.with_suffix(".png").stat().st_size > 0
+    other = tmp_path / "other.csv"
+    pd.DataFrame({"policy": ["proposed"]}).to_csv(other, index=False)
+    for argv, message in ((["--redraw-from", str(table)], "takes --figure"),
+                          (["--redraw-from", str(table), "--figure", str(pdf), "--seeds", "7"], "takes --figure"),
+                          (["--redraw-from", str(tmp_path / "none.csv"), "--figure", str(pdf)], "no such file"),
+                          (["--redraw-from", str(other), "--figure", str(pdf)], "not a surrogate-seed Table 4"),
+                          (["--redraw-from", str(table), "--figure", str(tmp_path / "s.png")], "name the PDF")):
+        with pytest.raises(SystemExit) as err:
+            ss.main(argv)
+        assert err.value.code == 2 and message in capsys.readouterr().err
 
 
 def test_command_line_refuses_bad_arguments(capsys, tmp_path, repo_root):

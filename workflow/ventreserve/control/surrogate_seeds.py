@@ -209,8 +209,11 @@ def draw(table4: pd.DataFrame, battery_gate_c: float, rmse_gate_c: float, pipeli
                 axis.plot(x[mask], mean[mask], marker, ms=3.5, color=colour, mfc=fill)
     handles.append(Line2D([], [], ls="none", marker="o", ms=3.5, color=style.NEUTRAL_GREY, mfc="white",
                           label="hollow: gates not as the paper's in every seed"))
-    style.limit_line(ax, battery_gate_c, f"battery gate {battery_gate_c:g} °C", va="top")
-    style.limit_line(bx, rmse_gate_c, f"comfort gate {rmse_gate_c:g} °C", va="bottom")
+    # the gates' labels go in the legend: on panel (a) the seed bars cross the gate line everywhere
+    for axis, value in ((ax, battery_gate_c), (bx, rmse_gate_c)):
+        axis.axhline(value, color=style.RISK_RED, lw=1.0, ls="--")
+    handles.append(Line2D([], [], ls="--", lw=1.0, color=style.RISK_RED,
+                          label=f"gates: (a) battery {battery_gate_c:g} °C, (b) comfort {rmse_gate_c:g} °C"))
     for axis in (ax, bx):
         axis.set_xticks(range(len(seeds)), [f"{s}*" if s == pipeline_seed else str(s) for s in seeds])
         axis.set_xlabel("training seed (* the workflow's)")
@@ -224,17 +227,51 @@ def draw(table4: pd.DataFrame, battery_gate_c: float, rmse_gate_c: float, pipeli
     return fig
 
 
+def _save_figure(table4: pd.DataFrame, params: dict, figure) -> None:
+    from ..paper import style
+
+    g = params["control"]["gates"]
+    style.save(draw(table4, float(g["battery_max_c"]), float(g["t_op_rmse_max_c"]), int(params["seeds"]["surrogate"])),
+               figure)
+
+
+def redraw(table4_csv, figure, config, ap) -> int:
+    """The figure again from a ``<stem>_table4.csv`` of this study, without a run (its gates and
+    the workflow's surrogate seed from ``config``)."""
+    if not figure.endswith(".pdf"):
+        ap.error(f"--figure {figure}: name the PDF (the PNG goes next to it)")
+    path = Path(table4_csv)
+    if not path.is_file():
+        ap.error(f"--redraw-from {table4_csv}: no such file")
+    table4 = pd.read_csv(path)
+    missing = {"surrogate_seed", "policy", "paper_gates_n_seeds", "n_seeds", "data_origin"} - set(table4.columns)
+    if missing:
+        ap.error(f"--redraw-from {table4_csv}: not a surrogate-seed Table 4 table (no {', '.join(sorted(missing))})")
+    _save_figure(table4, command_line_params(config), figure)
+    return 0
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--config", default="config/config.yaml")
-    ap.add_argument("--seeds", type=int, nargs="+", required=True, help="surrogate training seeds")
+    ap.add_argument("--seeds", type=int, nargs="+", help="surrogate training seeds")
     ap.add_argument("--studies", nargs="+", choices=STUDIES, default=["ablation"])
     ap.add_argument("--processes", type=int, default=1, help="worker processes (one core each)")
-    ap.add_argument("--models", required=True, help="folder for the trained surrogates (surrogate_seed<N>.pt|json)")
-    ap.add_argument("--out", required=True,
+    ap.add_argument("--models", help="folder for the trained surrogates (surrogate_seed<N>.pt|json)")
+    ap.add_argument("--out",
                     help="one row per surrogate seed (CSV); <stem>_table4.csv, <stem>_wb_sweep.csv, <stem>_runs.csv")
     ap.add_argument("--figure", help="figure PDF (the PNG is written next to it); needs the ablation study")
+    ap.add_argument("--redraw-from", metavar="TABLE4_CSV",
+                    help="no runs: draw --figure from a <stem>_table4.csv this study wrote")
     a = ap.parse_args(argv)
+    logging.getLogger("fontTools").setLevel(logging.WARNING)  # its PDF font subsetting logs every glyph
+    if a.redraw_from:
+        if not a.figure or a.seeds or a.out or a.models:
+            ap.error("--redraw-from takes --figure (and --config) only")
+        return redraw(a.redraw_from, a.figure, a.config, ap)
+    for name in ("seeds", "models", "out"):
+        if not getattr(a, name):
+            ap.error(f"the following arguments are required: --{name}")
     if len(set(a.seeds)) != len(a.seeds):
         ap.error(f"--seeds {a.seeds}: a seed is given twice")
     if a.processes < 1:
@@ -248,7 +285,6 @@ def main(argv=None):
     if not cell.is_file():
         ap.error(f"the config's cell parameter file {cell} is missing: build it first (./run.sh snakemake -j2 "
                  f"{cell}) or run from the checkout that has it")
-    logging.getLogger("fontTools").setLevel(logging.WARNING)
     runs = study_run_list(params, a.studies)
     version = ledger.code_version()  # the code that runs, before any table (some may be tracked) is rewritten
     Path(a.models).mkdir(parents=True, exist_ok=True)
@@ -272,11 +308,7 @@ def main(argv=None):
     write_study_table(out, summary, MODULE, argv, a.config, str(model_files[0]), params, model_files[1:], version)
     print(summary.drop(columns="data_origin").round(3).T.to_string())
     if a.figure:
-        from ..paper import style
-
-        g = params["control"]["gates"]
-        style.save(draw(t4, float(g["battery_max_c"]), float(g["t_op_rmse_max_c"]), int(params["seeds"]["surrogate"])),
-                   a.figure)
+        _save_figure(t4, params, a.figure)
     return 0
 
 
