@@ -246,8 +246,8 @@ claims:
     fmt: ".2f"
     tolerance: mech_t_b
     note: >-
-      24 mK under the paper with the published cell (40.156 C), 27 mK with the cell fitted to the sample;
-      within issue 2's +-0.10 K. Over 14 mechanism calibrations (7 peak weights x 2 starts,
+      with the paper's published cell the plant gives 40.156 C, 24 mK under the paper and within issue 2's
+      +-0.10 K (this row: the plant with the cell fitted to the P42A data). Over 14 mechanism calibrations (7 peak weights x 2 starts,
       scripts/calibrate_mechanism.py --peak-scale-k) none keeps every mechanism number within this report's
       tolerances in the workflow's plant: weighing the peaks more brings this peak in and takes the f = 0.80
       residual bus out (one point holds all with the published cell, by 0.2 mK). docs/plant.md,
