@@ -483,6 +483,10 @@ control:
     comfort_cbf: true
     fresh_floor: 0.5              # health floor: steady CO2 420 + 240/0.5 = 900 ppm < 1000
     departure_t_b_c: 28.5         # Table 3 departure reserve
+    # Eq. 9's cabin reserve: the parked preconditioning also pre-cools the cabin (to
+    # departure.cabin_set_c) and waits for T_op <= T_op,lim - r_o. false: it cools the pack
+    # only; the cabin is left as it soaked (its loop's set-point at departure.soak_t_a_c).
+    cabin_precondition: true
   policies:
     proposed: {}
     comfort_cbf_only: {battery_cbf: false}
@@ -495,12 +499,19 @@ control:
     # Policies that are NOT the paper's controller, reported in their own rows
     # (results/control/extensions.csv, ledger control.extension.*), never in Table 4.
     proposed_planning_barriers: {planning_barriers: true}
+  prose_ablations:
+    # Ablations the paper states in its prose but does not tabulate (Sec. 5.2: "skipping
+    # departure reserve or cabin preconditioning fails battery safety or comfort
+    # respectively"); run with the Table 4 study, reported in their own rows
+    # (results/control/prose_ablations.csv, ledger control.<name>.*), never in Table 4.
+    no_cabin_preconditioning: {cabin_precondition: false}
   batch:
     # Every stochastic study runs each case with n_seeds controller seeds (seeds.controller
     # + 0 .. n_seeds - 1; issue 10: >= 10 seeds per claim).
     n_seeds: 10
     # Closed-loop runs per job: the runs of one job advance as one batch. 105 cuts the two
-    # large studies in two (robustness 210 runs, compressor map 180; Table 4 has 80, the w_B
+    # large studies in two (robustness 210 runs, compressor map 180; Table 4 with its extension
+    # and prose-only rows has 90, the w_B
     # sweep 70), so `-j2` keeps both cores on closed loops to the end instead of waiting on one
     # 210-run batch. Measured (docs/control.md, "Speed"): results byte-identical; clean build
     # 612 -> 525 s on the 2026-12-21 machine (cost per run unchanged there), 224 -> 218 s on

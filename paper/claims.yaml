@@ -1096,6 +1096,19 @@ statements:
     section: "3.2 Two-timescale departure reserve"
     quote: "an ablation that removes this reserve (initial pack ...) fails the battery gate outright"
     predicate: control.no_departure_reserve.t_b_max_c >= control.limits.battery_gate_c
+  - key: statement.control.skipping_reserve_or_cabin_preconditioning_fails
+    section: "5.2 Both safety barriers are necessary to resolve the conflict"
+    quote: "skipping departure reserve or cabin preconditioning fails battery safety or comfort respectively"
+    predicate: >-
+      control.no_departure_reserve.t_b_max_c >= control.limits.battery_gate_c
+      and control.no_cabin_preconditioning.t_op_rmse_c > paper.comfort_rmse_gate_c
+    note: >-
+      the paper tabulates only the first ablation (Table 4, no departure reserve); the second is its prose
+      only: no_cabin_preconditioning (config control.prose_ablations) preconditions the pack as the proposed
+      controller does but leaves the cabin as it soaked (results/control/prose_ablations.csv). What decides
+      it here is the comfort gate's 300 s settling window: the RMSE after it passes, while counted from
+      departure (control.no_cabin_preconditioning.t_op_rmse_from_departure_c) it would fail; the window is
+      the one every row is judged by (docs/control.md, "Prose-only ablation")
   - key: statement.control.ablations_break_joint_feasibility
     section: "Abstract"
     quote: "ablations show that removing either barrier, under-ventilating, or removing departure reserve breaks joint feasibility"

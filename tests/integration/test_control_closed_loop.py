@@ -164,6 +164,29 @@ def test_departure_reserve_and_energy_accounting(short_run, plant):
     assert sum(info["cbf_status_counts"].values()) == len(record) - 1
 
 
+def test_skipping_cabin_preconditioning_leaves_the_cabin_soaked_and_the_pack_reserve(base_config, plant):
+    # the paper's prose ablation (config control.prose_ablations): the pack is preconditioned to the
+    # same target, the cabin is not pre-cooled, and only the pack's target ends the preconditioning
+    from ventreserve.control.controller import operative_temperature_c, precondition
+
+    c = base_config["control"]
+    dep = Departure.from_config(c["departure"])
+    target, lim = c["policy_defaults"]["departure_t_b_c"], c["limits"]["t_op_c"]
+    full_x, full = precondition(plant, dep, 40.0, target, lim)
+    pack_x, pack = precondition(plant, dep, 40.0, target, lim, cabin=False)
+    assert full["targets_met"] and pack["targets_met"]
+    assert abs(pack["t_b_c"] - target) <= dep.target_tolerance_c
+    assert full["t_op_c"] <= lim - dep.comfort_reserve_c
+    # the cabin is not cooled below its soak while parked: it is still far above the comfort limit
+    assert pack["t_op_c"] > lim + 5.0 and float(pack_x.t_a_c[0]) <= dep.soak_t_a_c + 1e-9
+    assert pack["t_op_c"] == pytest.approx(float(operative_temperature_c(plant, pack_x)[0]))
+    # the switch is a policy value, from config
+    pol = Policy.from_config("no_cabin_preconditioning", c["policy_defaults"],
+                             c["prose_ablations"]["no_cabin_preconditioning"])
+    assert not pol.cabin_precondition
+    assert Policy.from_config("proposed", c["policy_defaults"], c["policies"]["proposed"]).cabin_precondition
+
+
 TABLE4 = {  # paper Table 4: T_b max [C], peak CO2 [ppm], RMSE [C], published gate result
     "proposed": (39.73, 895, 0.82, (True, True, True)),
     "comfort_cbf_only": (40.17, 895, 0.82, (False, True, True)),

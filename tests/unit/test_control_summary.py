@@ -58,7 +58,10 @@ def test_study_runs_cover_policies_cases_and_seeds_and_split_into_jobs(base_conf
     params = {k: copy.deepcopy(base_config[k]) for k in ("plant", "stress_case", "control", "seeds")}
     n = params["control"]["batch"]["n_seeds"]
     abl = stage.study_runs(params, "ablation")
-    assert len(abl) == (len(stage.POLICIES) + len(params["control"]["extensions"])) * n
+    c = params["control"]
+    assert len(abl) == (len(stage.POLICIES) + len(c["extensions"]) + len(c["prose_ablations"])) * n
+    # Table 4 first, the extensions, then the prose-only ablations (appended: earlier run ids stay)
+    assert [r["policy"] for r in abl[::n]] == [*stage.POLICIES, *c["extensions"], *c["prose_ablations"]]
     assert {r["seed"] for r in abl} == set(stage.controller_seeds(params))
     rob = stage.study_runs(params, "robustness")
     assert len(rob) == 21 * n and len({r["name"] for r in rob}) == 21
@@ -90,7 +93,8 @@ def test_summary_stage_writes_every_output_from_study_results(base_config, tmp_p
                    "departure_t_b0_c": 28.5, "departure_t_op0_c": 24.0,
                    "data_origin": "synthetic" if study == "wb_sweep" else "model"}
             rows.append(row)
-            recs.append(pd.DataFrame({"time_s": [0.0, 5.0], "t_b_c": [28.5, 28.6], "run_id": r["run_id"]}))
+            recs.append(pd.DataFrame({"time_s": [0.0, 5.0], "t_b_c": [28.5, 28.6], "t_op_c": [27.5, 24.5],
+                                      "run_id": r["run_id"]}))
         j, p = tmp_path / f"{study}_0.json", tmp_path / f"{study}_0.parquet"
         j.write_text(json.dumps(rows))
         pd.concat(recs).to_parquet(p)
@@ -101,8 +105,8 @@ def test_summary_stage_writes_every_output_from_study_results(base_config, tmp_p
                **{w: {m: {k: 0.1 for k in ("t_a_c", "t_tr_c", "co2_ppm", "t_b_c")} for m in ("prior", "prior_residual")}
                   for w in ("one_step_rmse", "open_loop_rmse")}}
     (tmp_path / "sur.json").write_text(json.dumps(metrics))
-    names = ["ablation", "ablation_seeds", "extensions", "extensions_seeds", "robustness", "robustness_seeds",
-             "compressor", "wb_sweep"]
+    names = ["ablation", "ablation_seeds", "extensions", "extensions_seeds", "prose_ablations", "prose_ablations_seeds",
+             "robustness", "robustness_seeds", "compressor", "wb_sweep"]
     out = {n: str(tmp_path / "out" / f"{n}.csv") for n in names}
     out.update(ablation_tex=str(tmp_path / "out" / "a.tex"), robustness_summary=str(tmp_path / "out" / "rs.json"),
                numbers=str(tmp_path / "out" / "control.json"))
@@ -119,12 +123,25 @@ def test_summary_stage_writes_every_output_from_study_results(base_config, tmp_p
     for name in names:
         assert set(pd.read_csv(out[name]).data_origin) <= {"synthetic"}, name
     assert len(seeds) == 7 * 2 and set(seeds.policy) == set(stage.POLICIES)
+    # each group of non-Table 4 rows in its own tables, none in another's
+    c = params["control"]
+    assert set(pd.read_csv(out["extensions_seeds"]).policy) == set(c["extensions"])
+    assert set(pd.read_csv(out["prose_ablations_seeds"]).policy) == set(c["prose_ablations"])
+    assert list(pd.read_csv(out["prose_ablations"]).policy) == list(c["prose_ablations"])
     assert len(pd.read_csv(out["robustness"])) == 21
     keys = {r["key"] for r in ledger.read_stage_numbers(out["numbers"])}
     for k in ("control.t_op_set_c", "control.limits.battery_gate_c", "control.proposed.t_b_max_c",
               "control.proposed.t_b_max_c.seed_min", "control.robustness.t_b_peak_mean_c",
-              "control.robustness.feasible_pct", "control.saving_vs_fixed_max_pct", "control.table4_pattern_n_seeds"):
+              "control.robustness.feasible_pct", "control.saving_vs_fixed_max_pct", "control.table4_pattern_n_seeds",
+              # a prose-only ablation has a Table 4 row's keys, and every row its departure state
+              "control.no_cabin_preconditioning.t_op_rmse_c", "control.no_cabin_preconditioning.feasible",
+              "control.no_cabin_preconditioning.t_op_rmse_c.seed_max", "control.proposed.departure_t_op0_c"):
         assert k in keys, k
+    assert not any(k.startswith("control.extension.no_cabin_preconditioning") for k in keys)
+    # the comfort RMSE from departure (no settling window), from the runs' records: 3 K then 0 K
+    values = {r["key"]: r["value"] for r in ledger.read_stage_numbers(out["numbers"])}
+    assert values["control.no_cabin_preconditioning.t_op_rmse_from_departure_c"] == pytest.approx(np.sqrt(4.5))
+    assert values["control.proposed.t_op_rmse_from_departure_c.seed_max"] == pytest.approx(np.sqrt(4.5))
     assert len(pd.read_parquet(out["run_proposed"])) == 2
     assert ledger.parquet_data_origin(out["run_proposed"]) == "model"  # the run's own origin (an ablation run)
 

@@ -93,6 +93,8 @@ rule control_summary:
         ablation_tex="results/control/ablation.tex",
         extensions="results/control/extensions.csv",
         extensions_seeds="results/control/extensions_seeds.csv",
+        prose_ablations="results/control/prose_ablations.csv",
+        prose_ablations_seeds="results/control/prose_ablations_seeds.csv",
         robustness="results/control/robustness.csv",
         robustness_seeds="results/control/robustness_seeds.csv",
         robustness_summary="results/control/robustness_summary.json",

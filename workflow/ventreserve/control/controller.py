@@ -43,6 +43,7 @@ class Policy:
     fixed_action: tuple | None = None  # (u_c, f, battery_share) for mode "fixed"
     # Extension, not the paper's controller: planning-side barrier tightening in the MPC cost.
     planning_barriers: bool = False
+    cabin_precondition: bool = True  # Eq. 9's cabin reserve: pre-cool the cabin while parked
 
     @classmethod
     def from_config(cls, name: str, defaults: dict, overrides: dict) -> "Policy":
@@ -51,7 +52,8 @@ class Policy:
         return cls(name=name, mode=v["mode"], battery_cbf=bool(v["battery_cbf"]), comfort_cbf=bool(v["comfort_cbf"]),
                    fresh_floor=float(v["fresh_floor"]), departure_t_b_c=float(v["departure_t_b_c"]),
                    fixed_action=tuple(float(a) for a in fa) if fa is not None else None,
-                   planning_barriers=bool(v.get("planning_barriers", False)))
+                   planning_barriers=bool(v.get("planning_barriers", False)),
+                   cabin_precondition=bool(v.get("cabin_precondition", True)))
 
 
 @dataclass(frozen=True)
@@ -293,12 +295,15 @@ class Departure:
         return cls(**{k: float(c[k]) for k in cls.__dataclass_fields__})
 
 
-def precondition(plant: PlantParams, dep: Departure, t_amb_c: float, t_b_target_c: float, t_op_limit_c: float):
+def precondition(plant: PlantParams, dep: Departure, t_amb_c: float, t_b_target_c: float, t_op_limit_c: float,
+                 cabin: bool = True):
     """Grid-connected preconditioning at the charger (parked, no traction power).
 
     The chiller thermostat is set ``chiller_offset_c`` below the pack target and the cabin
     pulled to ``cabin_set_c`` (operative on the load-compensated loop) with the compressor at ``u_c``; it stops at the first step
     where ``T_b <= target`` and ``T_op <= T_op,lim - r_o`` (Eq. 9), or at ``max_duration_s``.
+    ``cabin=False`` skips the cabin reserve: the cabin loop's set-point is the soak temperature
+    (so it does not cool the cabin below it) and only ``T_b <= target`` ends the preconditioning.
     Returns ``(state, info)``; ``info`` holds the duration, grid energy [kWh] and whether
     the targets were met.
     """
@@ -309,7 +314,8 @@ def precondition(plant: PlantParams, dep: Departure, t_amb_c: float, t_b_target_
     hold_c = t_b_target_c - plant.pack.ha_w_per_k * max(0.0, t_amb_c - t_b_target_c) / a.k_bat_w_per_k
     # The cabin loop pre-cools to dep.cabin_set_c: operative temperature when the plant's loop
     # holds an operative target (load-compensated air set-point), else air temperature.
-    cab = {"t_cab_set_c": dep.cabin_set_c} if a.t_op_set_c is None else {"t_op_set_c": dep.cabin_set_c}
+    cabin_set_c = dep.cabin_set_c if cabin else dep.soak_t_a_c
+    cab = {"t_cab_set_c": cabin_set_c} if a.t_op_set_c is None else {"t_op_set_c": cabin_set_c}
     p_cool = plant.with_allocation(t_bat_set_c=t_b_target_c - dep.chiller_offset_c, **cab)
     p_hold = plant.with_allocation(t_bat_set_c=hold_c, **cab)
     reached = False
@@ -320,7 +326,8 @@ def precondition(plant: PlantParams, dep: Departure, t_amb_c: float, t_b_target_
     met = False
     for i in range(n + 1):
         t_op = float(operative_temperature_c(plant, x)[0])
-        if float(x.t_b_c[0]) <= t_b_target_c + dep.target_tolerance_c and t_op <= t_op_limit_c - dep.comfort_reserve_c:
+        if float(x.t_b_c[0]) <= t_b_target_c + dep.target_tolerance_c and (
+                not cabin or t_op <= t_op_limit_c - dep.comfort_reserve_c):
             met = True
             break
         if i == n:
@@ -372,10 +379,10 @@ def run_batch(runs, model: Surrogate, settings: ControllerSettings, departure: D
     # Departure (Eq. 9): deterministic, so computed once per distinct (plant, ambient, target).
     cache, pre = {}, []
     for r in runs:
-        key = (r.plant_key, r.case.t_amb_c, r.policy.departure_t_b_c)
+        key = (r.plant_key, r.case.t_amb_c, r.policy.departure_t_b_c, r.policy.cabin_precondition)
         if key not in cache:
             cache[key] = precondition(r.plant, departure, r.case.t_amb_c, r.policy.departure_t_b_c,
-                                      settings.t_op_limit_c)
+                                      settings.t_op_limit_c, r.policy.cabin_precondition)
         pre.append(cache[key])
     x = np.array([[float(getattr(p[0], k)[0]) for k in STATE_NAMES] for p in pre])
     d_all = np.stack([np.stack([np.full(steps, r.case.t_amb_c), np.full(steps, r.case.g_sol_w_per_m2),
@@ -432,14 +439,20 @@ def run_closed_loop(plant: PlantParams, case: StressCase, policy: Policy, model:
     return run_batch([RunSpec("run", policy, plant, case, seed)], model, settings, departure,
                      plant.cabin.operative_air_weight)[0]
 
+def t_op_rmse_c(record: pd.DataFrame, settling_s: float, t_op_set_c: float) -> float:
+    """Comfort RMSE of a run record: T_op against the set-point over the state rows from
+    ``settling_s`` on (the final state included)."""
+    settled = record[record.time_s >= settling_s]
+    return float(np.sqrt(np.mean((settled.t_op_c - t_op_set_c) ** 2)))
+
+
 def run_metrics(record: pd.DataFrame, settling_s: float, t_op_set_c: float, dt_s: float) -> dict:
     """Table 4 columns from a run record (all state rows, including the final one)."""
     drive = record[record.cbf_status != "final"]
-    settled = record[record.time_s >= settling_s]
     return {
         "t_b_max_c": float(record.t_b_c.max()),
         "co2_peak_ppm": float(record.co2_ppm.max()),
-        "t_op_rmse_c": float(np.sqrt(np.mean((settled.t_op_c - t_op_set_c) ** 2))),
+        "t_op_rmse_c": t_op_rmse_c(record, settling_s, t_op_set_c),
         "drive_energy_kwh": float((drive.p_comp_w * dt_s).sum() / 3.6e6),
         "mean_u_c": float(drive.u_c.mean()),
         "mean_fresh_fraction": float(drive.fresh_fraction.mean()),

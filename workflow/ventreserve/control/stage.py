@@ -21,7 +21,8 @@ from ..logs import stage_logger
 from ..plant import plant_params_from_config
 from ..plant.cycles import stress_case_from_config
 from . import surrogate as sur
-from .controller import ControllerSettings, Departure, Policy, RunSpec, gates, perturbed_plant, run_batch, run_metrics
+from .controller import (ControllerSettings, Departure, Policy, RunSpec, gates, perturbed_plant, run_batch,
+                         run_metrics, t_op_rmse_c)
 from .studies import POLICIES, STUDIES, controller_seeds, n_jobs, study_runs  # noqa: F401  (re-exported)
 
 ABLATION_COLUMNS = ["policy", "t_b_max_c", "co2_peak_ppm", "t_op_rmse_c", "drive_energy_kwh", "battery_ok",
@@ -55,7 +56,7 @@ def train_stage(params, input, output, log_path):
 # Studies as batches of runs (the run lists: studies.py)
 
 def _policy(c, name, overrides=None):
-    table = {**c["policies"], **(c.get("extensions") or {})}
+    table = {**c["policies"], **(c.get("extensions") or {}), **(c.get("prose_ablations") or {})}
     if name not in table:
         raise ValueError(f"unknown control policy {name!r}")
     return Policy.from_config(name, c["policy_defaults"], {**(table[name] or {}), **(overrides or {})})
@@ -236,10 +237,16 @@ def summary_stage(params, input, output, log_path):
                                                               if col not in ABLATION_COLUMNS]])
         ledger.atomic_write_text(output.ablation_tex, ablation_tex(means))
         log.info("ablation (means over %d seeds):\n%s", int(means.n_seeds.min()), means[ABLATION_COLUMNS].to_string())
-        ext = abl[~abl.policy.isin(POLICIES)]
+        ext = abl[abl.policy.isin(list(c.get("extensions") or {}))]
         ext_means = seed_means(ext, "policy") if len(ext) else pd.DataFrame(columns=ABLATION_COLUMNS)
         _write_csv(output.extensions, ext_means)
         _write_csv(output.extensions_seeds, ext[SEED_COLUMNS] if len(ext) else pd.DataFrame(columns=SEED_COLUMNS))
+        # the paper's prose-only ablations (not Table 4 rows): their own tables, Table 4's ledger form
+        prose = abl[abl.policy.isin(list(c.get("prose_ablations") or {}))]
+        prose_means = seed_means(prose, "policy") if len(prose) else pd.DataFrame(columns=ABLATION_COLUMNS)
+        _write_csv(output.prose_ablations, prose_means)
+        _write_csv(output.prose_ablations_seeds,
+                   prose[SEED_COLUMNS] if len(prose) else pd.DataFrame(columns=SEED_COLUMNS))
         pattern = per_seed_pattern(table4)
         log.info("Table 4 gate pattern per seed: %s", pattern)
 
@@ -250,6 +257,8 @@ def summary_stage(params, input, output, log_path):
             rec = recs[recs.run_id == row["run_id"]].drop(columns="run_id").reset_index(drop=True)
             _write_run(rec, {**{k: v for k, v in row.items() if k != "policy_row"}},
                        getattr(output, f"run_{p}"), getattr(output, f"result_{p}"))
+        from_departure = rmse_from_departure(abl, recs, ["proposed", *dict.fromkeys(prose.policy)],
+                                             c["setpoints"]["t_op_set_c"])
 
         rob = res[res.study == "robustness"].rename(columns={"name": "case"})
         _write_csv(output.robustness_seeds, rob[["case", "seed"] + METRICS + GATES])
@@ -276,7 +285,15 @@ def summary_stage(params, input, output, log_path):
             wb_rows = pd.DataFrame(columns=["key", "policy", "battery_per_k2h"] + METRICS + GATES)
         _write_csv(output.wb_sweep, wb_rows)
 
-        numbers = _numbers(table4, means, rob, summ, comp_rows, wb_rows, ext_means, metrics, c, pattern)
+        numbers = _numbers(table4, means, rob, summ, comp_rows, wb_rows, ext_means, metrics, c, pattern, prose)
+        for p, values in from_departure.items():
+            key = f"control.{p}.t_op_rmse_from_departure_c"
+            numbers.append((key, float(np.mean(values)), "K",
+                            f"mean over {len(values)} controller seeds; RMSE of T_op against "
+                            f"{c['setpoints']['t_op_set_c']} C from departure (the gate leaves out the first "
+                            f"{c['gates']['settling_s']} s): what the pull-down of a cabin that was not "
+                            "preconditioned adds"))
+            numbers += _spread(key, values, "K")
         records = ledger.make_records(stage="control", rule="control_summary", numbers=numbers,
                                       inputs=list(input.results) + [input.surrogate_metrics],
                                       params={"control": c}, data_origin=origin)
@@ -371,21 +388,31 @@ DEVIATION_NOTES: dict[str, str] = {
 }
 
 
+def rmse_from_departure(abl: pd.DataFrame, recs: pd.DataFrame, policies, t_op_set_c: float) -> dict:
+    """``{policy: [T_op RMSE from departure of each seed's run]}``: the comfort RMSE with no settling
+    window, from the runs' records (``recs``, ``run_id`` column) of the ablation rows ``abl``."""
+    out = {p: [t_op_rmse_c(recs[recs.run_id == rid], 0.0, t_op_set_c) for rid in abl[abl.policy == p].run_id]
+           for p in policies}
+    return {p: v for p, v in out.items() if v}
+
+
 def _spread(key, values, unit):
     v = np.asarray(values, float)
     return [(f"{key}.seed_min", float(v.min()), unit, f"minimum over {v.size} controller seeds"),
             (f"{key}.seed_max", float(v.max()), unit, f"maximum over {v.size} controller seeds")]
 
 
-def _numbers(table4, means, rob, summ, comp_rows, wb_rows, ext_means, metrics, c, pattern):
-    """Ledger records: the paper's keys hold seed means; ``.seed_min`` / ``.seed_max`` the spread."""
+def _numbers(table4, means, rob, summ, comp_rows, wb_rows, ext_means, metrics, c, pattern, prose=None):
+    """Ledger records: the paper's keys hold seed means; ``.seed_min`` / ``.seed_max`` the spread.
+    The paper's prose-only ablations (``prose``: their runs) get the keys of a Table 4 row."""
     nums = []
     n_seeds = int(table4.seed.nunique())
     units = {"t_b_max_c": "degC", "co2_peak_ppm": "ppm", "t_op_rmse_c": "K", "drive_energy_kwh": "kWh"}
     notes = {"t_op_rmse_c": f"RMSE of T_op against {c['setpoints']['t_op_set_c']} C after {c['gates']['settling_s']} s",
              "drive_energy_kwh": "compressor electrical energy, drive only"}
-    for p in means.policy:
-        g = table4[table4.policy == p]
+    rows = table4 if prose is None or not len(prose) else pd.concat([table4, prose], ignore_index=True)
+    for p in list(means.policy) + ([] if prose is None else list(dict.fromkeys(prose.policy))):
+        g = rows[rows.policy == p]
         for m, unit in units.items():
             key = f"control.{p}.{m}"
             nums.append((key, float(g[m].mean()), unit, f"mean over {n_seeds} controller seeds"
@@ -393,6 +420,8 @@ def _numbers(table4, means, rob, summ, comp_rows, wb_rows, ext_means, metrics, c
             nums += _spread(key, g[m], unit)
         nums.append((f"control.{p}.precondition_energy_kwh", float(g.precondition_energy_kwh.mean()), "kWh",
                      "grid energy of departure preconditioning, reported apart from drive energy"))
+        nums.append((f"control.{p}.departure_t_op0_c", float(g.departure_t_op0_c.mean()), "degC",
+                     "operative temperature at departure, after the preconditioning (Eq. 9)"))
         nums.append((f"control.{p}.feasible", int(g.feasible.all()), "1", "feasible in every controller seed"))
         nums.append((f"control.{p}.feasible_n_seeds", int(g.feasible.sum()), "1"))
     for p in ext_means.get("policy", []):

@@ -21,7 +21,8 @@ def study_runs(params, study: str) -> list[dict]:
     seeds = controller_seeds(params)
     runs = []
     if study == "ablation":
-        for name in list(POLICIES) + list(c.get("extensions") or {}):
+        # Table 4, the extensions, then the prose-only ablations (appended: earlier run ids stay)
+        for name in list(POLICIES) + list(c.get("extensions") or {}) + list(c.get("prose_ablations") or {}):
             for sd in seeds:
                 runs.append({"study": study, "name": name, "policy": name, "seed": sd})
     elif study == "robustness":
