@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import functools
 import json
 import math
 import sys
@@ -117,6 +118,7 @@ CHECKS = [
 ]
 
 
+@functools.lru_cache(maxsize=None)  # check() asks for them on every end point of a fit
 def claims_tolerances(claims_path: Path = ROOT / "paper" / "claims.yaml") -> dict:
     """The claims report's tolerance of each checked Section 5.1 number, keyed ``(column,
     fresh fraction)``: the claim ``mechanism.shared.fXXX.<column>`` of paper/claims.yaml (stricter
@@ -167,7 +169,7 @@ def on_step_grid(values: dict, dt_s: float) -> dict:
 def fit(cfg: dict, cell: dict, start: dict | None = None, peak_scale_k: float = PEAK_SCALE_K):
     """Least-squares fit of FREE from the config's values (or ``start``, keyed like the
     printed names, e.g. ``plant.cabin.solar_air_area_m2``), a peak miss of ``peak_scale_k``
-    weighing as much as 1.5 % of a bus. Returns (values, numbers, result)."""
+    weighing as much as a relative bus miss of ``BUS_SCALE``. Returns (values, numbers, result)."""
     start = dict(start or {})
     x0 = []
     for name, where, _, _ in FREE:
@@ -292,7 +294,7 @@ def draw_trade(sweeps: dict):
                                 ha="left" if right else "right", fontsize=style.SMALL_FONT_PT, color=colour)
     ax.set_xlabel(style.label("residual bus miss at f = 0.80", "%"))
     ax.set_ylabel(style.label("pack peak miss at f = 0.80", "mK"))
-    ax.set_title("labels: peak scale K of the fit (a peak miss of K weighs as much as 1.5 % of a bus)",
+    ax.set_title(f"labels: peak scale K of the fit (a peak miss of K weighs as much as {100 * BUS_SCALE:g} % of a bus)",
                  fontsize=style.SMALL_FONT_PT, loc="left")
     fig.legend(fontsize=style.SMALL_FONT_PT, loc="outside lower center", ncol=2, frameon=False)
     style.mark_synthetic(fig, "synthetic" if "synthetic" in origins else "real")

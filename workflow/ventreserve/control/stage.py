@@ -237,16 +237,10 @@ def summary_stage(params, input, output, log_path):
                                                               if col not in ABLATION_COLUMNS]])
         ledger.atomic_write_text(output.ablation_tex, ablation_tex(means))
         log.info("ablation (means over %d seeds):\n%s", int(means.n_seeds.min()), means[ABLATION_COLUMNS].to_string())
-        ext = abl[abl.policy.isin(list(c.get("extensions") or {}))]
-        ext_means = seed_means(ext, "policy") if len(ext) else pd.DataFrame(columns=ABLATION_COLUMNS)
-        _write_csv(output.extensions, ext_means)
-        _write_csv(output.extensions_seeds, ext[SEED_COLUMNS] if len(ext) else pd.DataFrame(columns=SEED_COLUMNS))
+        _, ext_means = _own_rows(abl, c.get("extensions"), output.extensions, output.extensions_seeds, _write_csv)
         # the paper's prose-only ablations (not Table 4 rows): their own tables, Table 4's ledger form
-        prose = abl[abl.policy.isin(list(c.get("prose_ablations") or {}))]
-        prose_means = seed_means(prose, "policy") if len(prose) else pd.DataFrame(columns=ABLATION_COLUMNS)
-        _write_csv(output.prose_ablations, prose_means)
-        _write_csv(output.prose_ablations_seeds,
-                   prose[SEED_COLUMNS] if len(prose) else pd.DataFrame(columns=SEED_COLUMNS))
+        prose, _ = _own_rows(abl, c.get("prose_ablations"), output.prose_ablations, output.prose_ablations_seeds,
+                             _write_csv)
         pattern = per_seed_pattern(table4)
         log.info("Table 4 gate pattern per seed: %s", pattern)
 
@@ -388,6 +382,16 @@ DEVIATION_NOTES: dict[str, str] = {
 }
 
 
+def _own_rows(abl: pd.DataFrame, names, means_path, seeds_path, write_csv) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """The ablation runs of the policies ``names`` (a config group reported beside Table 4, not in
+    it) and their seed means, each written to its own table (empty tables when the group is)."""
+    rows = abl[abl.policy.isin(list(names or {}))]
+    means = seed_means(rows, "policy") if len(rows) else pd.DataFrame(columns=ABLATION_COLUMNS)
+    write_csv(means_path, means)
+    write_csv(seeds_path, rows[SEED_COLUMNS] if len(rows) else pd.DataFrame(columns=SEED_COLUMNS))
+    return rows, means
+
+
 def rmse_from_departure(abl: pd.DataFrame, recs: pd.DataFrame, policies, t_op_set_c: float) -> dict:
     """``{policy: [T_op RMSE from departure of each seed's run]}``: the comfort RMSE with no settling
     window, from the runs' records (``recs``, ``run_id`` column) of the ablation rows ``abl``."""
@@ -410,9 +414,10 @@ def _numbers(table4, means, rob, summ, comp_rows, wb_rows, ext_means, metrics, c
     units = {"t_b_max_c": "degC", "co2_peak_ppm": "ppm", "t_op_rmse_c": "K", "drive_energy_kwh": "kWh"}
     notes = {"t_op_rmse_c": f"RMSE of T_op against {c['setpoints']['t_op_set_c']} C after {c['gates']['settling_s']} s",
              "drive_energy_kwh": "compressor electrical energy, drive only"}
-    rows = table4 if prose is None or not len(prose) else pd.concat([table4, prose], ignore_index=True)
-    for p in list(means.policy) + ([] if prose is None else list(dict.fromkeys(prose.policy))):
-        g = rows[rows.policy == p]
+    groups = [(p, table4[table4.policy == p]) for p in means.policy]
+    if prose is not None:
+        groups += [(p, prose[prose.policy == p]) for p in dict.fromkeys(prose.policy)]
+    for p, g in groups:
         for m, unit in units.items():
             key = f"control.{p}.{m}"
             nums.append((key, float(g[m].mean()), unit, f"mean over {n_seeds} controller seeds"

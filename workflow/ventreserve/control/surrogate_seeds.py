@@ -238,8 +238,6 @@ def _save_figure(table4: pd.DataFrame, params: dict, figure) -> None:
 def redraw(table4_csv, figure, config, ap) -> int:
     """The figure again from a ``<stem>_table4.csv`` of this study, without a run (its gates and
     the workflow's surrogate seed from ``config``)."""
-    if not figure.endswith(".pdf"):
-        ap.error(f"--figure {figure}: name the PDF (the PNG goes next to it)")
     path = Path(table4_csv)
     if not path.is_file():
         ap.error(f"--redraw-from {table4_csv}: no such file")
@@ -265,6 +263,8 @@ def main(argv=None):
                     help="no runs: draw --figure from a <stem>_table4.csv this study wrote")
     a = ap.parse_args(argv)
     logging.getLogger("fontTools").setLevel(logging.WARNING)  # its PDF font subsetting logs every glyph
+    if a.figure and not a.figure.endswith(".pdf"):
+        ap.error(f"--figure {a.figure}: name the PDF (the PNG goes next to it)")
     if a.redraw_from:
         if not a.figure or a.seeds or a.out or a.models:
             ap.error("--redraw-from takes --figure (and --config) only")
@@ -276,8 +276,6 @@ def main(argv=None):
         ap.error(f"--seeds {a.seeds}: a seed is given twice")
     if a.processes < 1:
         ap.error("--processes must be at least 1")
-    if a.figure and not a.figure.endswith(".pdf"):
-        ap.error(f"--figure {a.figure}: name the PDF (the PNG goes next to it)")
     if a.figure and "ablation" not in a.studies:
         ap.error("--figure draws Table 4's rows: --studies must include ablation")
     params = command_line_params(a.config)
