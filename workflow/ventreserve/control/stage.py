@@ -289,7 +289,8 @@ def summary_stage(params, input, output, log_path):
                             "preconditioned adds"))
             numbers += _spread(key, values, "K")
         records = ledger.make_records(stage="control", rule="control_summary", numbers=numbers,
-                                      inputs=list(input.results) + [input.surrogate_metrics],
+                                      # the run records too: the RMSE from departure is read from them
+                                      inputs=[*input.results, *input.ablation_runs, input.surrogate_metrics],
                                       params={"control": c}, data_origin=origin)
         ledger.write_stage_numbers(output.numbers, records)
         log.info("wrote %d ledger records", len(records))
