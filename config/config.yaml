@@ -831,6 +831,9 @@ atlas:
   # the origin the data stage recorded in their `source` label and ledger records
   # (synthetic on a machine without the download, real after a real-mode fetch).
   include_nasa_power_sites: true
+  # The Discussion check ("in mild conditions the coupling is hidden", statement.discussion.*)
+  # reads 'mild' as an hour at or below control.setpoints.t_op_set_c, not a key of its own:
+  # outdoor air that warm needs no cooling to reach the cabin's target (docs/atlas.md).
 
 # --- uncertainty (issue 15 item 4) ---
 # Monte Carlo of the Section 5.1 experiment: the P42A fit's (C, hA, R0) from a multivariate

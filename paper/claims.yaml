@@ -27,6 +27,7 @@ stage_of_prefix:
   control: control
   energyplus: energyplus
   fmu: fmu
+  atlas: atlas
   text: none
 
 tolerances:
@@ -1192,6 +1193,37 @@ statements:
     quote: "the resulting limit crossing is insensitive to +-30% perturbations of both gains"
     predicate: mechanism.gain_study.t_b_peak_min_c > stress.battery_limit_c
     means: every allocator-gain perturbation of the study still crosses the limit at the compliant floor
+  - key: statement.discussion.mild_conditions_hide_the_coupling
+    section: "6 Discussion"
+    quote: "In mild conditions the coupling is hidden because the cooling bus carries excess capacity."
+    predicate: >-
+      atlas.mild.hours > 0 and atlas.mild.reserve_lost_k_max == 0 and atlas.mild.battery_short_w_max == 0
+      and atlas.hours_reserve_lost_without_rationing == 0
+      and atlas.onset.rationing_t_amb_min_c > atlas.mild.t_amb_max_c
+    means: >-
+      checked on the atlas (the stress-case event under every hour of 16 TMY3 weather years and the NASA POWER
+      hot sites, docs/atlas.md): 'mild' read as an ambient at or below the cabin's comfort set-point
+      (control.setpoints.t_op_set_c: outdoor air needing no cooling to reach the cabin's target); 'hidden' as no
+      mild hour losing any battery reserve to the compliant floor (peak at f = 0.43 equal to the peak at f = 0.30);
+      'because the bus carries excess capacity' as the bus never rationing the battery in a mild hour, and no hour
+      anywhere losing reserve unless the bus rations the battery (exact tests: an unrationed battery follows the
+      same arithmetic at both floors), the bus first rationing the battery above the mild threshold (and so
+      somewhere: a coupling that never appears is not 'hidden')
+    note: >-
+      the verdict does not hang on the mild threshold: any threshold below atlas.onset.rationing_t_amb_min_c, the
+      coldest hour in which the bus rations the battery, gives the same answer (results/figures/atlas_ambient.pdf)
+  - key: statement.discussion.hot_conditions_let_the_floor_decide
+    section: "6 Discussion"
+    quote: "Under hot ambient, solar loading, compressor derating, and high battery power, the fresh-air enthalpy load grows large enough to decide whether the pack crosses a safety boundary."
+    predicate: >-
+      atlas.hours_erosion_decides_total > 0 and atlas.erosion_decides.t_amb_min_c > atlas.mild.t_amb_max_c
+    means: >-
+      some atlas hours exist in which the compliant floor carries the stress-case event over 40 C and the low
+      floor does not (the atlas runs the 150 kW event with the compressor flat out, derated by each hour's
+      ambient), all of them hotter than any mild hour
+    note: >-
+      whether strong sun is needed too is not part of the check: atlas.erosion_decides.g_cab_min_w_per_m2 is the
+      least cabin irradiance of such an hour (results/figures/atlas_ambient.pdf, docs/atlas.md)
   - key: statement.nasa.stress_corner_recurrent
     section: "4 Data, scenario, and validation chain"
     quote: "so the ... corner is a recurrent and conservative regime"

@@ -77,10 +77,15 @@ def test_table_and_hourly_distribution(atlas_run):
 def test_figure_is_written_with_ranked_site_labels(atlas_run, tmp_path):
     d, out, params = atlas_run
     png, pdf = tmp_path / "atlas.png", tmp_path / "atlas.pdf"
+    ambient_png, ambient_pdf = tmp_path / "atlas_ambient.png", tmp_path / "atlas_ambient.pdf"
     fig_atlas.run_stage({"atlas": params["atlas"], "mechanism": params["mechanism"]},
                         SimpleNamespace(summary=out.summary, hourly=out.hourly, numbers=out.numbers),
-                        SimpleNamespace(pdf=pdf, png=png), tmp_path / "fig.log")
-    assert pdf.stat().st_size > 5000 and png.stat().st_size > 5000
+                        SimpleNamespace(pdf=pdf, png=png, ambient_pdf=ambient_pdf, ambient_png=ambient_png),
+                        tmp_path / "fig.log")
+    for path in (pdf, png, ambient_pdf, ambient_png):
+        assert path.stat().st_size > 5000, path
+    # 140k hours drawn as a raster inside the PDF: the file stays small.
+    assert ambient_pdf.stat().st_size < 1_500_000
     # Placed at the paper's 390 pt text width without shrinking (fonts stay at >= 7 pt).
     import matplotlib.image as mpimg
 
@@ -90,6 +95,25 @@ def test_figure_is_written_with_ranked_site_labels(atlas_run, tmp_path):
     assert width_pt <= 391.0, width_pt
     ranked = fig_atlas.rank_sites(pd.read_csv(out.summary))
     assert "Phoenix" in ranked.site.iloc[0]
+
+
+def test_on_real_weather_mild_hours_hide_the_coupling_and_only_rationing_costs_reserve(atlas_run):
+    # The paper's Discussion on the 16 real TMY3 years with the published cell values: no hour at or
+    # below the comfort set-point loses reserve or is rationed, and no hour loses reserve unless the
+    # bus rations the battery. A plant that said otherwise would fail here (not be tuned).
+    _, out, params = atlas_run
+    records = {r["key"]: r for r in ledger.read_stage_numbers(out.numbers)}
+    value = {k: r["value"] for k, r in records.items()}
+    assert value["atlas.mild.t_amb_max_c"] == params["t_op_set_c"]
+    assert value["atlas.mild.hours"] > 8760  # most hours of 16 years are mild
+    assert value["atlas.mild.reserve_lost_k_max"] == 0.0 and value["atlas.mild.battery_short_w_max"] == 0.0
+    assert value["atlas.hours_reserve_lost_without_rationing"] == 0
+    assert value["atlas.onset.rationing_t_amb_min_c"] > value["atlas.mild.t_amb_max_c"]
+    assert value["atlas.hours_erosion_decides_total"] == pd.read_csv(out.summary).hours_erosion_decides.sum() > 0
+    assert value["atlas.erosion_decides.t_amb_min_c"] > 35.0
+    assert records["atlas.mild.reserve_lost_k_max"]["data_origin"] == "published"
+    hourly = pd.read_parquet(out.hourly)
+    assert (hourly.battery_short_w_max_compliant >= hourly.battery_short_w_max_low_floor).all()
 
 
 def test_nasa_power_sites_carry_their_origin(tmp_path):

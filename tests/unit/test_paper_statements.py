@@ -171,3 +171,21 @@ def test_marks_compile_and_print_the_key_in_a_footnote(tmp_path):
 
     text = "\n".join(page.extract_text() for page in PdfReader(tmp_path / "doc.pdf").pages)
     assert "D1" in text and "S1" in text and "claims-report key" in text and "Rebuild notes" in text
+
+
+def test_discussion_statements_turn_false_when_a_mild_hour_loses_reserve(claims):
+    by_key = {s.key: s for s in claims.statements}
+    mild = by_key["statement.discussion.mild_conditions_hide_the_coupling"].predicate
+    hot = by_key["statement.discussion.hot_conditions_let_the_floor_decide"].predicate
+    values = {"atlas.mild.hours": 110133, "atlas.mild.reserve_lost_k_max": 0.0, "atlas.mild.battery_short_w_max": 0.0,
+              "atlas.hours_reserve_lost_without_rationing": 0, "atlas.onset.rationing_t_amb_min_c": 28.3,
+              "atlas.mild.t_amb_max_c": 24.5, "atlas.hours_erosion_decides_total": 59,
+              "atlas.erosion_decides.t_amb_min_c": 39.4}
+    assert st.evaluate(mild, values)[0] is True and st.evaluate(hot, values)[0] is True
+    for key, bad in (("atlas.mild.reserve_lost_k_max", 1e-6), ("atlas.mild.battery_short_w_max", 3.0),
+                     ("atlas.hours_reserve_lost_without_rationing", 1), ("atlas.onset.rationing_t_amb_min_c", 22.0)):
+        assert st.evaluate(mild, {**values, key: bad})[0] is False, key
+    assert st.evaluate(hot, {**values, "atlas.hours_erosion_decides_total": 0})[0] is False
+    # No rationed hour at all: the coupling never appears, so it is not "hidden" either.
+    gone = {k: v for k, v in values.items() if k != "atlas.onset.rationing_t_amb_min_c"}
+    assert st.evaluate(mild, gone)[0] == st.NOT_EVALUABLE

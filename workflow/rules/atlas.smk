@@ -48,6 +48,13 @@ rule atlas_figure:
             category="Beyond the paper",
             subcategory="Figures",
         ),
+        ambient_pdf="results/figures/atlas_ambient.pdf",
+        ambient_png=report(
+            "results/figures/atlas_ambient.png",
+            caption="../../paper/report/atlas_ambient.rst",
+            category="Beyond the paper",
+            subcategory="Figures",
+        ),
     log:
         "logs/atlas_figure.log",
     benchmark:
@@ -95,5 +102,6 @@ ALL_TARGETS += [
     "results/atlas/summary.csv",
     "results/tables/atlas.tex",
     "results/figures/atlas.pdf",
+    "results/figures/atlas_ambient.pdf",
     "results/mechanism/uncertainty.csv",
 ]

@@ -52,18 +52,61 @@ def run_atlas(plant, case: StressCase, sites, atlas_cfg: dict, limit_c: float, l
     for k, site in enumerate(sites, 1):
         t0 = time.perf_counter()
         g_cab = erosion.cabin_irradiance_w_per_m2(site.ghi_w_per_m2, atlas_cfg["ghi_to_cabin_factor"])
-        peaks = erosion.hourly_peaks_c(plant, case, site.t_amb_c, g_cab, [f_hi, f_lo])
+        event = erosion.hourly_event(plant, case, site.t_amb_c, g_cab, [f_hi, f_lo])
+        peaks, short_w = event["t_b_peak_c"], event["battery_short_w_max"]
         summary = erosion.site_summary(peaks[0], peaks[1], limit_c)
         rows.append({"site": site.site, "source": source_label(site), **summary})
         hourly.append(pd.DataFrame({"site": site.site, "hour": np.arange(site.hours), "t_amb_c": site.t_amb_c,
                                     "g_cab_w_per_m2": g_cab, "t_b_peak_compliant_c": peaks[0],
-                                    "t_b_peak_low_floor_c": peaks[1], "reserve_lost_k": peaks[0] - peaks[1]}))
+                                    "t_b_peak_low_floor_c": peaks[1], "reserve_lost_k": peaks[0] - peaks[1],
+                                    "battery_short_w_max_compliant": short_w[0],
+                                    "battery_short_w_max_low_floor": short_w[1]}))
         if log:
             log.info("[%d/%d] %s: %d h, erosion decides %d h, reserve lost p50 %.3f K p95 %.3f K (%.2f s)", k,
                      len(sites), site.site, summary["hours"], summary["hours_erosion_decides"],
                      summary["reserve_lost_k_p50"], summary["reserve_lost_k_p95"], time.perf_counter() - t0)
     table = pd.DataFrame(rows)[SUMMARY_COLUMNS]
     return table, pd.concat(hourly, ignore_index=True)
+
+
+def onset_of(hourly: pd.DataFrame, mild_t_amb_max_c: float, limit_c: float) -> dict:
+    """:func:`erosion.ambient_onset` over every hour of the atlas (all sites pooled, each hour one scenario)."""
+    return erosion.ambient_onset(hourly.t_amb_c, hourly.g_cab_w_per_m2, hourly.t_b_peak_compliant_c,
+                                 hourly.t_b_peak_low_floor_c, hourly.battery_short_w_max_compliant,
+                                 hourly.battery_short_w_max_low_floor, mild_t_amb_max_c, limit_c)
+
+
+def onset_numbers(onset: dict, mild_t_amb_max_c: float, f_hi: float, f_lo: float, limit_c: float) -> list:
+    """Ledger numbers of the ambient onset; a lowest-ambient entry is left out when no hour has it."""
+    nums = [
+        ("atlas.mild.t_amb_max_c", float(mild_t_amb_max_c), "degC",
+         "mild hours: ambient at or below the cabin's comfort set-point control.setpoints.t_op_set_c"),
+        ("atlas.mild.hours", onset["mild_hours"], "h", "atlas hours (all sites) with a mild ambient"),
+        ("atlas.mild.reserve_lost_k_max", onset["mild_reserve_lost_k_max"], "K",
+         f"largest peak(f = {f_hi}) - peak(f = {f_lo}) over the mild hours"),
+        ("atlas.mild.battery_short_w_max", onset["mild_battery_short_w_max"], "W",
+         "largest shortfall of the battery bus below the battery's request over the mild hours, either floor"),
+        ("atlas.hours_rationed", onset["hours_rationed"], "h",
+         f"atlas hours in which the bus rations the battery at f = {f_hi}"),
+        ("atlas.hours_reserve_lost", onset["hours_reserve_lost"], "h",
+         f"atlas hours with peak(f = {f_hi}) > peak(f = {f_lo})"),
+        ("atlas.hours_reserve_lost_without_rationing", onset["hours_reserve_lost_without_rationing"], "h",
+         f"atlas hours that lose reserve although the bus never rations the battery at f = {f_hi}"),
+        ("atlas.hours_erosion_decides_total", onset["hours_erosion_decides"], "h",
+         f"atlas hours (all sites) over {limit_c} C at f = {f_hi} but not at f = {f_lo}"),
+    ]
+    lowest = [
+        ("atlas.onset.rationing_t_amb_min_c", "rationing_t_amb_min_c", "degC",
+         f"coldest atlas hour in which the bus rations the battery at f = {f_hi}"),
+        ("atlas.onset.reserve_lost_t_amb_min_c", "reserve_lost_t_amb_min_c", "degC",
+         "coldest atlas hour that loses reserve to the compliant floor"),
+        ("atlas.erosion_decides.t_amb_min_c", "erosion_decides_t_amb_min_c", "degC",
+         "coldest atlas hour in which the floor decides the crossing"),
+        ("atlas.erosion_decides.g_cab_min_w_per_m2", "erosion_decides_g_cab_min_w_per_m2", "W/m2",
+         "least cabin irradiance of an atlas hour in which the floor decides the crossing"),
+    ]
+    nums += [(key, float(onset[name]), unit, note) for key, name, unit, note in lowest if onset[name] is not None]
+    return nums
 
 
 def latex_table(table: pd.DataFrame, labels: dict, f_hi: float, f_lo: float, limit_c: float) -> str:
@@ -145,5 +188,16 @@ def run_stage(params, input, output, log_path, rule="atlas"):
                  f"95th percentile over the site's hours of peak(f = {f_hi}) - peak(f = {f_lo})"),
             ]
             records += ledger.make_records("atlas", rule, nums, [input.cell, site.path], common, origin)
+        # The paper's Discussion ("in mild conditions the coupling is hidden because the cooling bus
+        # carries excess capacity"), over every hour of the atlas.
+        mild_t_amb_max_c = float(params["t_op_set_c"])
+        onset = onset_of(hourly, mild_t_amb_max_c, limit_c)
+        log.info("onset: %d mild hours (<= %.1f C) lose at most %.3g K and are short at most %.3g W; the bus first "
+                 "rations the battery at %s C; %d hours lose reserve without rationing", onset["mild_hours"],
+                 mild_t_amb_max_c, onset["mild_reserve_lost_k_max"], onset["mild_battery_short_w_max"],
+                 onset["rationing_t_amb_min_c"], onset["hours_reserve_lost_without_rationing"])
+        records += ledger.make_records("atlas", rule, onset_numbers(onset, mild_t_amb_max_c, f_hi, f_lo, limit_c),
+                                       list(dict.fromkeys([input.cell] + [s.path for s in sites])), common,
+                                       ledger.combine_origins(*origins.unique()))
         ledger.write_stage_numbers(output.numbers, records)
         log.info("wrote %d ledger records", len(records))

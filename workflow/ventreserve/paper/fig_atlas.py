@@ -1,10 +1,15 @@
-"""Figure: the reserve-erosion atlas (issue 15): sites ranked by the hours in which the
-air-quality-compliant floor, but not the low floor, carries the pack over the limit, with
-the distribution of the reserve lost over each site's hours."""
+"""Figures of the reserve-erosion atlas (issue 15).
+
+``atlas.pdf``: sites ranked by the hours in which the air-quality-compliant floor, but not
+the low floor, carries the pack over the limit, with the distribution of the reserve lost
+over each site's hours. ``atlas_ambient.pdf``: every hour of every site against its ambient:
+the reserve lost and where the bus starts to ration the battery (the paper's Discussion: "in
+mild conditions the coupling is hidden because the cooling bus carries excess capacity").
+"""
 
 from __future__ import annotations
 
-
+import numpy as np
 import pandas as pd
 
 from .. import ledger
@@ -83,6 +88,68 @@ def draw(summary: pd.DataFrame, hourly: pd.DataFrame, labels: dict, f_hi: float,
     return fig
 
 
+AMBIENT_BIN_K = 1.0  # panel (b): shares per 1 K of ambient, finer than the 3-4 K the onset spans
+
+
+def ambient_shares(hourly: pd.DataFrame, limit_c: float, bin_k: float = AMBIENT_BIN_K) -> pd.DataFrame:
+    """Per ambient bin (lower edge ``t_amb_c``): hours, and the share of them in which the bus
+    rations the battery at each floor and in which the floor decides the crossing."""
+    edge = np.floor(hourly.t_amb_c.to_numpy() / bin_k) * bin_k
+    frame = pd.DataFrame({
+        "t_amb_c": edge,
+        "rationed_compliant": hourly.battery_short_w_max_compliant.to_numpy() > 0.0,
+        "rationed_low_floor": hourly.battery_short_w_max_low_floor.to_numpy() > 0.0,
+        "floor_decides": (hourly.t_b_peak_compliant_c.to_numpy() > limit_c)
+        & ~(hourly.t_b_peak_low_floor_c.to_numpy() > limit_c),
+    })
+    shares = frame.groupby("t_amb_c").mean()
+    shares.insert(0, "hours", frame.groupby("t_amb_c").size())
+    return shares.reset_index()
+
+
+def draw_ambient(hourly: pd.DataFrame, f_hi: float, f_lo: float, limit_c: float, mild_t_amb_max_c: float,
+                 rationing_t_amb_min_c: float | None, data_origin: str):
+    """(a) reserve lost per hour against its ambient, hours in which the bus rations the battery
+    marked; (b) per 1 K of ambient, the share of hours rationed at each floor and decided by the floor."""
+    fig, (ax_a, ax_b) = style.figure(3.9, nrows=2, sharex=True)
+    rationed = hourly.battery_short_w_max_compliant.to_numpy() > 0.0
+    t = hourly.t_amb_c.to_numpy()
+    lost = hourly.reserve_lost_k.to_numpy()
+    ax_a.scatter(t[~rationed], lost[~rationed], s=2, color=style.NEUTRAL_GREY, alpha=0.4, lw=0, rasterized=True,
+                 label=f"bus never short of the battery's request (f = {f_hi:.2f})")
+    ax_a.scatter(t[rationed], lost[rationed], s=2, color=style.RISK_RED, alpha=0.5, lw=0, rasterized=True,
+                 label=f"bus rations the battery (f = {f_hi:.2f})")
+    ax_a.set_ylabel(f"reserve lost [K]:\npeak T_b(f = {f_hi:.2f}) − (f = {f_lo:.2f})")
+    ax_a.legend(loc="upper left", markerscale=4, frameon=False)
+
+    shares = ambient_shares(hourly, limit_c)
+    ax_b.step(shares.t_amb_c + AMBIENT_BIN_K / 2, shares.rationed_compliant, where="mid", color=style.RISK_RED,
+              label=f"bus rations the battery, f = {f_hi:.2f}")
+    ax_b.step(shares.t_amb_c + AMBIENT_BIN_K / 2, shares.rationed_low_floor, where="mid", color=style.BATTERY_BLUE,
+              ls="--", label=f"bus rations the battery, f = {f_lo:.2f}")
+    ax_b.bar(shares.t_amb_c + AMBIENT_BIN_K / 2, shares.floor_decides, width=AMBIENT_BIN_K * 0.9,
+             color=style.RISK_RED, alpha=0.35, label=f"floor decides the {limit_c:.0f} °C crossing")
+    ax_b.set_ylabel(f"share of the hours\nin each {AMBIENT_BIN_K:.0f} K of ambient")
+    ax_b.set_ylim(0.0, 1.05)
+    ax_b.set_xlabel(style.label("ambient dry-bulb temperature of the hour", "°C"))
+    ax_b.legend(loc="upper left", frameon=False)
+    for ax in (ax_a, ax_b):
+        ax.axvspan(float(np.min(t)), mild_t_amb_max_c, color=style.HEALTH_GREEN, alpha=0.08, lw=0)
+    ax_a.text(mild_t_amb_max_c, 0.5, f"mild: ≤ {mild_t_amb_max_c:g} °C\n(comfort set-point) ", ha="right",
+              va="center", transform=ax_a.get_xaxis_transform(), color=style.HEALTH_GREEN,
+              fontsize=style.SMALL_FONT_PT)
+    if rationing_t_amb_min_c is not None:
+        for ax in (ax_a, ax_b):
+            ax.axvline(rationing_t_amb_min_c, color=style.RISK_RED, lw=0.8, ls=":")
+        ax_b.text(rationing_t_amb_min_c, 0.5, f"first rationed \nhour: {rationing_t_amb_min_c:g} °C ", ha="right",
+                  va="center", transform=ax_b.get_xaxis_transform(), color=style.RISK_RED,
+                  fontsize=style.SMALL_FONT_PT)
+    style.panel_label(ax_a, "a")
+    style.panel_label(ax_b, "b")
+    style.mark_synthetic(fig, data_origin)
+    return fig
+
+
 def run_stage(params, input, output, log_path):
     with stage_logger("atlas_figure", log_path) as log:
         summary = pd.read_csv(input.summary)
@@ -95,3 +162,9 @@ def run_stage(params, input, output, log_path):
                    params["mechanism"]["battery_limit_c"], origin)
         style.save(fig, output.pdf, output.png)
         log.info("wrote %s and %s (data_origin=%s, %d sites)", output.pdf, output.png, origin, len(summary))
+        values = {r["key"]: r["value"] for r in records}
+        fig = draw_ambient(hourly, atlas["compliant_fresh_fraction"], atlas["low_fresh_fraction"],
+                           params["mechanism"]["battery_limit_c"], values["atlas.mild.t_amb_max_c"],
+                           values.get("atlas.onset.rationing_t_amb_min_c"), origin)
+        style.save(fig, output.ambient_pdf, output.ambient_png)
+        log.info("wrote %s and %s (%d hours)", output.ambient_pdf, output.ambient_png, len(hourly))
