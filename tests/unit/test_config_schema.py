@@ -124,3 +124,45 @@ def test_dotted_config_key_is_not_snakemake_syntax():
 
     with pytest.raises(ValueError, match="valid identifier"):
         parse_config(["plant.dt_s=2.5"])
+
+
+def test_policy_overrides_share_one_definition_and_are_coerced_through_it(config):
+    # Table 4's rows, the extensions and the prose-only ablations all point at one $defs entry;
+    # a nested --config value reaches its type through the $ref.
+    from ventreserve.config_io import load_schema
+
+    control = load_schema()["properties"]["control"]["properties"]
+    for group in ("policies", "extensions", "prose_ablations"):
+        assert control[group]["additionalProperties"] == {"$ref": "#/$defs/policy_override"}, group
+    name = next(iter(config["control"]["prose_ablations"]))
+    cfg = _with_cli_config(config, f"control={{prose_ablations: {{{name}: {{cabin_precondition: true, "
+                                   f"fresh_floor: 0.5}}}}, policies: {{no_cbf: {{battery_cbf: false}}}}}}")
+    validate_config(cfg)
+    assert cfg["control"]["prose_ablations"][name]["cabin_precondition"] is True
+    assert cfg["control"]["prose_ablations"][name]["fresh_floor"] == 0.5
+    assert cfg["control"]["policies"]["no_cbf"]["battery_cbf"] is False
+    # The shared definition still refuses an unknown key, and names where it is.
+    ext = next(iter(config["control"]["extensions"]))
+    cfg = _with_cli_config(config, f"control={{extensions: {{{ext}: {{bogus: 1}}}}}}")
+    with pytest.raises(ConfigError, match=rf"config control\.extensions\.{ext}"):
+        validate_config(cfg)
+
+
+def test_schema_defs_are_hoisted_once_and_a_dangling_ref_is_named(tmp_path):
+    import json
+
+    from ventreserve.config_io import coerce_config_strings, load_schema
+
+    (tmp_path / "sections").mkdir()
+    (tmp_path / "config.schema.json").write_text(json.dumps({"type": "object", "properties": {}}))
+    section = {"type": "object", "properties": {"x": {"$ref": "#/$defs/num"}, "y": {"$ref": "#/$defs/gone"}},
+               "$defs": {"num": {"type": "number"}}}
+    (tmp_path / "sections" / "a.schema.json").write_text(json.dumps(section))
+    schema = load_schema(tmp_path)
+    assert schema["$defs"] == {"num": {"type": "number"}} and "$defs" not in schema["properties"]["a"]
+    assert coerce_config_strings({"a": {"x": "2.5"}}, schema) == {"a": {"x": 2.5}}
+    with pytest.raises(ConfigError, match="#/\\$defs/gone"):
+        coerce_config_strings({"a": {"y": "1"}}, schema)
+    (tmp_path / "sections" / "b.schema.json").write_text(json.dumps({"type": "object", "$defs": {"num": {}}}))
+    with pytest.raises(ConfigError, match="b.schema.json: \\$defs/num"):
+        load_schema(tmp_path)

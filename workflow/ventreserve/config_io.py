@@ -18,7 +18,14 @@ def load_schema(schema_dir=SCHEMA_DIR) -> dict:
     schema = json.loads((schema_dir / "config.schema.json").read_text())
     for section in sorted((schema_dir / "sections").glob("*.schema.json")):
         name = section.name[: -len(".schema.json")]
-        schema["properties"][name] = json.loads(section.read_text())
+        body = json.loads(section.read_text())
+        # A section's shared definitions go to the root's $defs, where its "#/$defs/..." refs point.
+        for def_name, definition in body.pop("$defs", {}).items():
+            defs = schema.setdefault("$defs", {})
+            if def_name in defs:
+                raise ConfigError(f"schema {section.name}: $defs/{def_name} is defined by another schema file too")
+            defs[def_name] = definition
+        schema["properties"][name] = body
         schema.setdefault("required", []).append(name)
     return schema
 
@@ -27,11 +34,28 @@ class ConfigError(ValueError):
     """A config key or value is not valid; the message names it."""
 
 
-def _types(node: dict) -> set:
+def _resolve(node, root: dict):
+    """``node`` with a local ``$ref`` ("#/$defs/name", a JSON pointer into ``root``) followed."""
+    while isinstance(node, dict) and "$ref" in node:
+        ref = node["$ref"]
+        if not ref.startswith("#/"):
+            raise ConfigError(f"schema: only local $refs are supported, not {ref!r}")
+        target = root
+        for part in ref[2:].split("/"):
+            part = part.replace("~1", "/").replace("~0", "~")
+            if not isinstance(target, dict) or part not in target:
+                raise ConfigError(f"schema: $ref {ref!r} points at nothing")
+            target = target[part]
+        node = target
+    return node
+
+
+def _types(node: dict, root: dict | None = None) -> set:
+    node = _resolve(node, root) if root is not None else node
     t = node.get("type")
     types = set(t if isinstance(t, list) else [t] if t else [])
     for alt in node.get("oneOf", []) + node.get("anyOf", []):
-        types |= _types(alt)
+        types |= _types(alt, root)
     if "const" in node:
         types.add(type(node["const"]).__name__.replace("str", "string"))
     if "enum" in node:
@@ -39,15 +63,16 @@ def _types(node: dict) -> set:
     return types
 
 
-def _child(node: dict, key):
+def _child(node: dict, key, root: dict | None = None):
+    node = _resolve(node, root) if root is not None else node
     if isinstance(key, int):
         prefix = node.get("prefixItems", [])
-        return prefix[key] if key < len(prefix) else node.get("items")
-    props = node.get("properties", {})
-    if key in props:
-        return props[key]
-    extra = node.get("additionalProperties")
-    return extra if isinstance(extra, dict) else None
+        sub = prefix[key] if key < len(prefix) else node.get("items")
+    else:
+        props = node.get("properties", {})
+        extra = node.get("additionalProperties")
+        sub = props[key] if key in props else extra if isinstance(extra, dict) else None
+    return _resolve(sub, root) if root is not None and sub is not None else sub
 
 
 def _coerce_scalar(value: str, types: set):
@@ -84,11 +109,11 @@ def coerce_config_strings(cfg, schema: dict | None = None):
     def walk(obj, node):
         items = obj.items() if isinstance(obj, dict) else enumerate(obj) if isinstance(obj, list) else ()
         for key, value in list(items):
-            sub = _child(node, key) if node else None
+            sub = _child(node, key, schema) if node else None
             if sub is None:
                 continue
             if isinstance(value, str):
-                obj[key] = _coerce_scalar(value, _types(sub))
+                obj[key] = _coerce_scalar(value, _types(sub, schema))
             else:
                 walk(value, sub)
 
