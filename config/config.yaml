@@ -157,6 +157,43 @@ mechanism:
   decoupled_published_peak_c: 30.45
   decoupled_check_t_b0_c: 28.5
 
+# Mechanism variants (paper Sec. 6, Discussion: "vehicle-specific compressor maps, loop
+# architectures, cell chemistries, cabin volumes, and occupancy schedules shift the numerical
+# boundary but not the causal chain from fresh-air load to battery reserve loss"): the
+# stress-case fresh-air sweep re-run on plant variants (ventreserve.plant.variants,
+# docs/plant.md). Each case scales one family of plant parameters, multiplicatively, as the
+# robustness cases do (PlantParams.scaled); the paper gives no ranges for these families.
+mechanism_variants:
+  # From below the low floor (0.30) to above the 4-occupant compliant floor (~0.83), in steps
+  # of 0.02: a crossing is placed to a sixth of the paper's 0.30 -> 0.43 floor step.
+  fresh_fraction_min: 0.20
+  fresh_fraction_max: 0.90
+  fresh_fraction_step: 0.02
+  cases:
+    nominal: {}
+    # compressor maps: the paper's own +-20 % compressor-map capacity (Sec. 5.4; COP map scaled)
+    compressor_map_m20: {maps.cop: 0.8}
+    compressor_map_p20: {maps.cop: 1.2}
+    # loop architecture within the shared cabin-priority loop: the allocator gains, +-30 % (Sec. 5.1)
+    allocator_gains_m30: {allocation.k_cab_w_per_k: 0.7, allocation.k_bat_w_per_k: 0.7}
+    allocator_gains_p30: {allocation.k_cab_w_per_k: 1.3, allocation.k_bat_w_per_k: 1.3}
+    # cell chemistry: the pack's heat capacity and resistance, +-20 % (the compressor map's
+    # range applied to the cell; the paper names no chemistry spread)
+    pack_heat_capacity_m20: {pack.heat_capacity_j_per_k: 0.8}
+    pack_heat_capacity_p20: {pack.heat_capacity_j_per_k: 1.2}
+    pack_r0_m20: {pack.r0_ohm: 0.8}
+    pack_r0_p20: {pack.r0_ohm: 1.2}
+    # cabin volume: +-20 % around the compact car's 3.0 m3, the cabin scaled as a whole (air
+    # volume, air and trim heat capacities, envelope UA, solar areas): in this plant the volume
+    # alone enters only the CO2 balance, whose steady state it does not change
+    cabin_volume_m20: {cabin.volume_m3: 0.8, cabin.heat_capacity_j_per_k: 0.8, cabin.trim_heat_capacity_j_per_k: 0.8,
+                       cabin.ua_w_per_k: 0.8, cabin.solar_air_area_m2: 0.8, cabin.solar_trim_area_m2: 0.8}
+    cabin_volume_p20: {cabin.volume_m3: 1.2, cabin.heat_capacity_j_per_k: 1.2, cabin.trim_heat_capacity_j_per_k: 1.2,
+                       cabin.ua_w_per_k: 1.2, cabin.solar_air_area_m2: 1.2, cabin.solar_trim_area_m2: 1.2}
+    # occupancy: 1 and 4 occupants instead of 2 (CO2 generation and occupant heat scale with it)
+    occupants_1: {cabin.occupants: 0.5}
+    occupants_4: {cabin.occupants: 2.0}
+
 # ---------------------------------------------------------------------------
 # Stage sections below. Each stage owns its own top-level section (and its schema in
 # workflow/schemas/sections/<section>.schema.json).
@@ -729,7 +766,7 @@ paper:
   # or the other: a key written twice stops the gather). Beyond the paper (issue 15):
   # uncertainty (Monte Carlo bands of the Section 5.1 numbers, shown as the claims
   # report's band_95 column), atlas, mechanism_cycles (UDDS/HWFET) and fastsim.
-  stages: [nasa, kuleuven, battery, mechanism, control, energyplus, fmu, uncertainty, atlas, mechanism_cycles, fastsim]
+  stages: [nasa, kuleuven, battery, mechanism, control, energyplus, fmu, uncertainty, atlas, mechanism_cycles, fastsim, mechanism_variants]
   # Raw dataset -> the stage that reads it: its manifest data/raw/<dataset>/manifest.json
   # feeds the synthetic-data banner when that stage is gathered.
   datasets: {nasa_power: nasa, kuleuven: kuleuven, gotion: battery, p42a: battery}

@@ -28,6 +28,7 @@ stage_of_prefix:
   energyplus: energyplus
   fmu: fmu
   atlas: atlas
+  variants: mechanism_variants
   text: none
 
 tolerances:
@@ -1224,6 +1225,23 @@ statements:
     note: >-
       whether strong sun is needed too is not part of the check: atlas.erosion_decides.g_cab_min_w_per_m2 is the
       least cabin irradiance of such an hour (results/figures/atlas_ambient.pdf, docs/atlas.md)
+  - key: statement.discussion.variants_shift_boundary_not_chain
+    section: "6 Discussion"
+    quote: "vehicle-specific compressor maps, loop architectures, cell chemistries, cabin volumes, and occupancy schedules shift the numerical boundary but not the causal chain from fresh-air load to battery reserve loss"
+    predicate: >-
+      variants.n >= 2 and variants.n_chain_holds == variants.n
+      and 0 < variants.n_over_limit_at_compliance < variants.n
+    means: >-
+      checked on plant variants of the stress case (config mechanism_variants: compressor map +-20 %, allocator
+      gains +-30 %, pack heat capacity and resistance +-20 %, cabin volume +-20 %, 1 and 4 occupants; the paper
+      gives no ranges): 'the causal chain' read as more fresh air giving a larger cabin bus, a smaller battery bus
+      and a hotter pack at every step of a 0.02 fresh-fraction grid, in every variant; 'shift the numerical
+      boundary' as the variants disagreeing on whether their own air-quality-compliant floor carries the pack over
+      40 C (some do, some do not)
+    note: >-
+      the compliant floor itself moves with occupancy (variants.compliance_fresh_fraction_min .. _max), and the
+      crossing fraction inside the grid spans variants.crossing_fresh_fraction_min .. _max
+      (results/mechanism/variants.csv, results/figures/mechanism_variants.pdf, docs/plant.md)
   - key: statement.nasa.stress_corner_recurrent
     section: "4 Data, scenario, and validation chain"
     quote: "so the ... corner is a recurrent and conservative regime"

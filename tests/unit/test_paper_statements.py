@@ -189,3 +189,12 @@ def test_discussion_statements_turn_false_when_a_mild_hour_loses_reserve(claims)
     # No rationed hour at all: the coupling never appears, so it is not "hidden" either.
     gone = {k: v for k, v in values.items() if k != "atlas.onset.rationing_t_amb_min_c"}
     assert st.evaluate(mild, gone)[0] == st.NOT_EVALUABLE
+
+
+def test_variants_statement_needs_the_chain_everywhere_and_a_boundary_that_moves(claims):
+    predicate = {s.key: s for s in claims.statements}["statement.discussion.variants_shift_boundary_not_chain"].predicate
+    values = {"variants.n": 13, "variants.n_chain_holds": 13, "variants.n_over_limit_at_compliance": 6}
+    assert st.evaluate(predicate, values)[0] is True
+    assert st.evaluate(predicate, {**values, "variants.n_chain_holds": 12})[0] is False  # one variant breaks it
+    assert st.evaluate(predicate, {**values, "variants.n_over_limit_at_compliance": 13})[0] is False  # no shift
+    assert st.evaluate(predicate, {**values, "variants.n_over_limit_at_compliance": 0})[0] is False

@@ -31,6 +31,7 @@ localrules:
     gotion_figure,
     battery_numbers,
     mechanism_figure,
+    mechanism_variants_figure,
     control_summary,
     control_sota_figure,
     control_wb_sweep_figure,

@@ -11,7 +11,7 @@ then drives all runs (policies x cases x seeds) step by step as one array comput
 from __future__ import annotations
 
 import copy
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
@@ -469,15 +469,5 @@ def gates(metrics: dict, gate_cfg: dict) -> dict:
 
 
 def perturbed_plant(plant: PlantParams, scales: dict | None) -> PlantParams:
-    """Scale plant parameters: ``{"pack.r0_ohm": 1.1, "maps.cop": 0.8, ...}`` (multiplicative)."""
-    for key, factor in (scales or {}).items():
-        group, name = key.split(".", 1)
-        if group == "maps":
-            m = plant.maps
-            plant = replace(plant, maps=replace(m, **{name: tuple(float(v) * factor for v in getattr(m, name))}))
-        elif group in ("cabin", "pack", "allocation"):
-            sub = getattr(plant, group)
-            plant = replace(plant, **{group: replace(sub, **{name: getattr(sub, name) * factor})})
-        else:
-            raise ValueError(f"unknown plant parameter group {group!r} in {key!r}")
-    return plant
+    """Scale plant parameters: ``{"pack.r0_ohm": 1.1, "maps.cop": 0.8, ...}`` (:meth:`PlantParams.scaled`)."""
+    return plant.scaled(scales)

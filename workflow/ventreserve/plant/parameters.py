@@ -90,6 +90,23 @@ class PlantParams:
     def with_pack(self, **changes) -> "PlantParams":
         return replace(self, pack=replace(self.pack, **changes))
 
+    def scaled(self, scales: dict | None) -> "PlantParams":
+        """The plant with parameters scaled: ``{"pack.r0_ohm": 1.1, "maps.cop": 0.8, ...}``
+        (multiplicative; a map is scaled at every point). Used by the robustness cases and
+        the mechanism variants."""
+        plant = self
+        for key, factor in (scales or {}).items():
+            group, name = key.split(".", 1)
+            if group == "maps":
+                m = plant.maps
+                plant = replace(plant, maps=replace(m, **{name: tuple(float(v) * factor for v in getattr(m, name))}))
+            elif group in ("cabin", "pack", "allocation"):
+                sub = getattr(plant, group)
+                plant = replace(plant, **{group: replace(sub, **{name: getattr(sub, name) * factor})})
+            else:
+                raise ValueError(f"unknown plant parameter group {group!r} in {key!r}")
+        return plant
+
 
 REQUIRED_CELL_KEYS = ("c_j_per_k", "ha_w_per_k", "r0_ohm")
 
