@@ -41,7 +41,10 @@ def make_sandbox(dest, stages=("mechanism",)) -> Path:
     cfg = yaml.safe_load(text)
     text = _set_line(text, r"^data_source:.*$", "data_source: sample")
     if stages is not None:
-        text = _set_line(text, r"^  stages:.*$", f"  stages: [{', '.join(stages)}]", after="\npaper:")
+        # the flow list may span lines: match up to its closing bracket
+        text = _set_line(text, r"^  stages:\s*\[[^\]]*\]", f"  stages: [{', '.join(stages)}]", after="\npaper:")
+        if yaml.safe_load(text)["paper"]["stages"] != list(stages):
+            raise ValueError(f"sandbox config: paper.stages was not set to {list(stages)}")
     cell = cfg["plant"]["battery"]["cell_params_file"]
     if stages is not None and "battery" not in stages and not (dest / cell).is_file():
         # the fit is made by the battery stage, outside this target: use the published cell
