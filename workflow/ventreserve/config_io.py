@@ -50,8 +50,8 @@ def _resolve(node, root: dict):
     return node
 
 
-def _types(node: dict, root: dict | None = None) -> set:
-    node = _resolve(node, root) if root is not None else node
+def _types(node: dict, root: dict) -> set:
+    node = _resolve(node, root)  # a oneOf / anyOf alternative may be a $ref
     t = node.get("type")
     types = set(t if isinstance(t, list) else [t] if t else [])
     for alt in node.get("oneOf", []) + node.get("anyOf", []):
@@ -63,8 +63,9 @@ def _types(node: dict, root: dict | None = None) -> set:
     return types
 
 
-def _child(node: dict, key, root: dict | None = None):
-    node = _resolve(node, root) if root is not None else node
+def _child(node: dict, key, root: dict):
+    """The schema of ``node``'s ``key`` with its $ref followed (``node`` is resolved already: the
+    walk starts at the root and goes on only through children this returns)."""
     if isinstance(key, int):
         prefix = node.get("prefixItems", [])
         sub = prefix[key] if key < len(prefix) else node.get("items")
@@ -72,7 +73,7 @@ def _child(node: dict, key, root: dict | None = None):
         props = node.get("properties", {})
         extra = node.get("additionalProperties")
         sub = props[key] if key in props else extra if isinstance(extra, dict) else None
-    return _resolve(sub, root) if root is not None and sub is not None else sub
+    return None if sub is None else _resolve(sub, root)
 
 
 def _coerce_scalar(value: str, types: set):

@@ -74,6 +74,12 @@ def hourly_event(params, case: StressCase, t_amb_c, g_sol_w_per_m2, fresh_fracti
             "battery_short_w_max": short_w.reshape(n_floors, -1)}
 
 
+def floor_decides(peak_compliant_c, peak_low_c, limit_c: float) -> np.ndarray:
+    """Hours in which the floor decides the crossing: over ``limit_c`` at the compliant floor,
+    not over it at the low floor."""
+    return (np.asarray(peak_compliant_c, dtype=float) > limit_c) & ~(np.asarray(peak_low_c, dtype=float) > limit_c)
+
+
 def site_summary(peak_compliant_c, peak_low_c, limit_c: float, quantiles=(0.50, 0.95)) -> dict:
     """Hours over the limit at each floor, hours where the floor decides, reserve-lost quantiles.
 
@@ -91,7 +97,7 @@ def site_summary(peak_compliant_c, peak_low_c, limit_c: float, quantiles=(0.50, 
         "hours": int(hi.size),
         "hours_over_limit_compliant": int(over_hi.sum()),
         "hours_over_limit_low_floor": int(over_lo.sum()),
-        "hours_erosion_decides": int((over_hi & ~over_lo).sum()),
+        "hours_erosion_decides": int(floor_decides(hi, lo, limit_c).sum()),
         "reserve_lost_k_p50": float(q[0]),
         "reserve_lost_k_p95": float(q[1]),
     }
@@ -118,7 +124,7 @@ def ambient_onset(t_amb_c, g_cab_w_per_m2, peak_compliant_c, peak_low_c, battery
     rationed = short_hi > 0.0
     lost = hi - lo
     loses = lost > 0.0
-    decides = (hi > limit_c) & ~(lo > limit_c)
+    decides = floor_decides(hi, lo, limit_c)
 
     def lowest(values, where):
         return float(values[where].min()) if where.any() else None

@@ -13,6 +13,7 @@ import numpy as np
 import pandas as pd
 
 from .. import ledger
+from ..atlas.erosion import floor_decides
 from ..logs import stage_logger
 from . import style
 
@@ -99,8 +100,7 @@ def ambient_shares(hourly: pd.DataFrame, limit_c: float, bin_k: float = AMBIENT_
         "t_amb_c": edge,
         "rationed_compliant": hourly.battery_short_w_max_compliant.to_numpy() > 0.0,
         "rationed_low_floor": hourly.battery_short_w_max_low_floor.to_numpy() > 0.0,
-        "floor_decides": (hourly.t_b_peak_compliant_c.to_numpy() > limit_c)
-        & ~(hourly.t_b_peak_low_floor_c.to_numpy() > limit_c),
+        "floor_decides": floor_decides(hourly.t_b_peak_compliant_c, hourly.t_b_peak_low_floor_c, limit_c),
     })
     shares = frame.groupby("t_amb_c").mean()
     shares.insert(0, "hours", frame.groupby("t_amb_c").size())

@@ -39,7 +39,8 @@ WITHIN, BELOW, NEVER = "within sweep", "below sweep", "never"
 
 
 def fresh_fraction_grid(cfg: dict) -> np.ndarray:
-    """``fresh_fraction_min`` .. ``fresh_fraction_max`` (both included) in ``fresh_fraction_step``."""
+    """``fresh_fraction_min`` .. ``fresh_fraction_max`` in ``fresh_fraction_step`` (both ends included
+    when the step divides the range; else the last point is the nearest whole number of steps)."""
     lo, hi, step = (float(cfg[k]) for k in ("fresh_fraction_min", "fresh_fraction_max", "fresh_fraction_step"))
     if not 0.0 <= lo < hi <= 1.0 or step <= 0.0:
         raise ValueError(f"mechanism_variants: need 0 <= fresh_fraction_min < fresh_fraction_max <= 1 and a positive "
